@@ -1,0 +1,40 @@
+//! `pathlab`: the headless front end of the pathlab renderer.
+
+mod args;
+mod bench;
+mod image_io;
+mod render;
+
+use clap::{Parser, Subcommand};
+
+/// Monte Carlo path tracing on the CPU, to compare sampling strategies and MIS heuristics with
+/// measured noise.
+#[derive(Parser, Debug)]
+#[command(name = "pathlab", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Render a scene to EXR or PNG, with the film's variance and statistics.
+    Render(render::RenderArgs),
+    /// Measure samples and rays per second on a scene.
+    Bench(bench::BenchArgs),
+}
+
+fn main() -> std::process::ExitCode {
+    let cli = Cli::parse();
+    let outcome = match &cli.command {
+        Command::Render(args) => render::run(args),
+        Command::Bench(args) => bench::run(args),
+    };
+    match outcome {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("error: {error:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,143 @@
+//! `pathlab render`: a progressive render to EXR or PNG, with the film's own statistics.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use anyhow::{bail, Result};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use pathlab_render::film::Film;
+use pathlab_render::render::RenderJob;
+use serde_json::json;
+
+use crate::args::{check_spp, resolve, thread_pool, EstimatorArgs, SceneArgs};
+use crate::image_io::{write_image, write_text, ImageFormat};
+
+/// Arguments of `pathlab render`.
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    #[command(flatten)]
+    estimator: EstimatorArgs,
+    /// Samples per pixel [default: the scene file's, else 16].
+    #[arg(long, conflicts_with = "time")]
+    spp: Option<u32>,
+    /// Render for this many seconds instead of a fixed sample count (whole passes of 1 spp).
+    #[arg(long)]
+    time: Option<f64>,
+    /// Worker threads; 0 uses every core.
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    /// Output image: .exr (linear float RGB) or .png (sRGB after --exposure).
+    #[arg(long)]
+    out: PathBuf,
+    /// Also write the per-pixel variance of the mean as a linear EXR.
+    #[arg(long)]
+    variance_out: Option<PathBuf>,
+    /// Write render statistics as JSON.
+    #[arg(long)]
+    stats_json: Option<PathBuf>,
+    /// Exposure in stops applied to PNG output (EXR stays linear) [default: 0].
+    #[arg(long, allow_negative_numbers = true)]
+    exposure: Option<f32>,
+}
+
+/// Runs `pathlab render`.
+pub fn run(args: &RenderArgs) -> Result<()> {
+    // Check the output names before spending any time rendering.
+    ImageFormat::from_path(&args.out)?;
+    if let Some(path) = &args.variance_out {
+        if ImageFormat::from_path(path)? != ImageFormat::Exr {
+            bail!("--variance-out must be an .exr file: variances are linear values");
+        }
+    }
+    if let Some(seconds) = args.time {
+        if !(seconds > 0.0 && seconds.is_finite()) {
+            bail!("--time must be a positive number of seconds, got {seconds}");
+        }
+    }
+    let resolved = resolve(&args.scene, &args.estimator)?;
+    let exposure = args.exposure.or(resolved.loaded.defaults.exposure).unwrap_or(0.0);
+    if !exposure.is_finite() {
+        bail!("--exposure must be finite");
+    }
+    let spp = args.spp.or(resolved.loaded.defaults.spp).unwrap_or(16);
+    check_spp(spp)?;
+    let scene = &resolved.loaded.scene;
+    let camera = scene.camera(&resolved.camera, resolved.width, resolved.height)?;
+    let job = RenderJob { scene, camera, settings: resolved.settings, seed: resolved.seed };
+    let pool = thread_pool(args.threads)?;
+    let mut film = Film::new(resolved.width, resolved.height);
+
+    let progress = if std::io::stderr().is_terminal() {
+        let bar = match args.time {
+            Some(_) => ProgressBar::new_spinner(),
+            None => ProgressBar::new(u64::from(spp)),
+        };
+        bar.set_style(
+            ProgressStyle::with_template("{spinner} {elapsed_precise} [{bar:30}] {pos}/{len} spp {msg}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        bar
+    } else {
+        ProgressBar::hidden()
+    };
+
+    let start = Instant::now();
+    let mut rays = 0u64;
+    let mut samples = 0u64;
+    loop {
+        let done = match args.time {
+            Some(seconds) => film.samples_per_pixel() > 0 && start.elapsed() >= Duration::from_secs_f64(seconds),
+            None => film.samples_per_pixel() >= spp,
+        };
+        if done {
+            break;
+        }
+        let pass = pool.install(|| job.render_pass(&mut film, 1));
+        rays += pass.rays;
+        samples += pass.samples;
+        progress.set_position(u64::from(film.samples_per_pixel()));
+        progress.set_message(format!("estimated RMSE {:.3e}", film.estimated_rmse()));
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    progress.finish_and_clear();
+
+    write_image(&args.out, film.width(), film.height(), &film.mean_image(), exposure)?;
+    if let Some(path) = &args.variance_out {
+        write_image(path, film.width(), film.height(), &film.variance_of_mean_image(), 0.0)?;
+    }
+    let stats = json!({
+        "scene": resolved.loaded.path,
+        "spp": film.samples_per_pixel(),
+        "width": film.width(),
+        "height": film.height(),
+        "seed": resolved.seed,
+        "threads": pool.current_num_threads(),
+        "render_seconds": seconds,
+        "samples_per_second": samples as f64 / seconds,
+        "rays_per_second": rays as f64 / seconds,
+        "rays": rays,
+        "nonfinite": film.nonfinite_count(),
+        "estimated_rmse": film.estimated_rmse(),
+        "settings": resolved.settings,
+        "config": resolved.settings.label(),
+        "scene_summary": scene.summary(),
+        "warnings": scene.warnings(),
+    });
+    eprintln!(
+        "{} spp in {:.2} s: {:.3} M samples/s, {:.2} M rays/s, estimated RMSE {:.4e}, non-finite samples {}",
+        film.samples_per_pixel(),
+        seconds,
+        samples as f64 / seconds / 1e6,
+        rays as f64 / seconds / 1e6,
+        film.estimated_rmse(),
+        film.nonfinite_count()
+    );
+    if let Some(path) = &args.stats_json {
+        write_text(path, &serde_json::to_string_pretty(&stats)?)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,95 @@
+//! The acceleration structure: obvhs's compressed wide BVH (CWBVH, Ylitie et al. 2017) over the
+//! scene's triangles, traversed with our own watertight triangle test.
+//!
+//! Two pitfalls of obvhs 0.4 shape this file (see `shared/notes/obvhs-0.4.md`): its node test
+//! ignores `ray.tmin` and starts at a fixed 1e-4, and its triangle test is not watertight. The
+//! first is handled by the scene's scale normalisation (`scene.rs`): in scene space the 1e-4 is
+//! about 1e-7 of the scene's size, the order of the floating-point error of a hit point itself.
+
+use std::time::Duration;
+
+use glam::{Vec3, Vec3A};
+use obvhs::cwbvh::builder::build_cwbvh_from_tris;
+use obvhs::cwbvh::CwBvh;
+use obvhs::ray::Ray;
+use obvhs::triangle::Triangle;
+use obvhs::BvhBuildParams;
+
+use crate::triangle::{ShearedRay, TriangleHit, TriangleVertices};
+
+/// A BVH plus the triangles it indexes, stored in BVH leaf order for locality.
+pub struct Bvh {
+    cwbvh: CwBvh,
+    /// Triangles in the order of `cwbvh.primitive_indices`.
+    ordered_triangles: Vec<TriangleVertices>,
+    /// The scene's triangle index of each slot of `ordered_triangles`.
+    triangle_ids: Vec<u32>,
+}
+
+/// The closest hit of a ray: which triangle, where on it, and how far.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BvhHit {
+    /// Index of the triangle in the scene.
+    pub triangle: u32,
+    /// Distance and barycentric coordinates.
+    pub hit: TriangleHit,
+}
+
+impl Bvh {
+    /// Builds the BVH over `triangles` (at least one).
+    #[must_use]
+    pub fn build(triangles: &[[Vec3; 3]]) -> Self {
+        let obvhs_triangles: Vec<Triangle> = triangles
+            .iter()
+            .map(|[v0, v1, v2]| Triangle { v0: (*v0).into(), v1: (*v1).into(), v2: (*v2).into() })
+            .collect();
+        let cwbvh = build_cwbvh_from_tris(&obvhs_triangles, BvhBuildParams::medium_build(), &mut Duration::default());
+        let triangle_ids = cwbvh.primitive_indices.clone();
+        let ordered_triangles = triangle_ids
+            .iter()
+            .map(|&id| {
+                let [v0, v1, v2] = triangles[id as usize];
+                TriangleVertices([Vec3A::from(v0), Vec3A::from(v1), Vec3A::from(v2)])
+            })
+            .collect();
+        Self { cwbvh, ordered_triangles, triangle_ids }
+    }
+
+    /// The closest hit along `origin + t direction` for t in (0, `t_max`).
+    #[must_use]
+    pub fn closest_hit(&self, origin: Vec3, direction: Vec3, t_max: f32) -> Option<BvhHit> {
+        let sheared = ShearedRay::new(origin, direction);
+        let ray = Ray::new(origin.into(), direction.into(), 0.0, t_max);
+        let mut closest: Option<(usize, TriangleHit)> = None;
+        let mut ray_hit = obvhs::ray::RayHit::none();
+        self.cwbvh.ray_traverse(ray, &mut ray_hit, |traversal_ray, slot| {
+            match self.ordered_triangles[slot].intersect(&sheared, traversal_ray.tmax) {
+                Some(hit) => {
+                    closest = Some((slot, hit));
+                    hit.t
+                }
+                None => f32::INFINITY,
+            }
+        });
+        closest.map(|(slot, hit)| BvhHit { triangle: self.triangle_ids[slot], hit })
+    }
+
+    /// True when something lies on `origin + t direction` for t in (0, `t_max`): any hit will
+    /// do, so traversal stops at the first.
+    #[must_use]
+    pub fn occluded(&self, origin: Vec3, direction: Vec3, t_max: f32) -> bool {
+        let sheared = ShearedRay::new(origin, direction);
+        let ray = Ray::new(origin.into(), direction.into(), 0.0, t_max);
+        !self.cwbvh.ray_traverse_miss(ray, |_, slot| {
+            self.ordered_triangles[slot].intersect(&sheared, t_max).map_or(f32::INFINITY, |hit| hit.t)
+        })
+    }
+
+    /// Bytes held by the nodes, the index and the ordered triangles.
+    #[must_use]
+    pub fn memory_bytes(&self) -> usize {
+        self.cwbvh.nodes.len() * std::mem::size_of::<obvhs::cwbvh::node::CwBvhNode>()
+            + self.triangle_ids.len() * 4
+            + self.ordered_triangles.len() * std::mem::size_of::<TriangleVertices>()
+    }
+}

@@ -1,0 +1,81 @@
+//! A discrete distribution over a finite set, sampled by inverting its cumulative sum.
+
+/// Probabilities proportional to given non-negative weights.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Distribution1d {
+    /// Normalised probabilities.
+    probabilities: Vec<f32>,
+    /// cumulative[i] = sum of probabilities[..i], with cumulative[len] = 1.
+    cumulative: Vec<f32>,
+}
+
+impl Distribution1d {
+    /// A distribution proportional to `weights`, or `None` when they are empty, negative, not
+    /// finite, or all zero.
+    #[must_use]
+    pub fn new(weights: &[f64]) -> Option<Self> {
+        let total: f64 = weights.iter().sum();
+        if weights.is_empty() || !(total > 0.0) || !total.is_finite() || weights.iter().any(|weight| *weight < 0.0) {
+            return None;
+        }
+        let probabilities: Vec<f32> = weights.iter().map(|weight| (weight / total) as f32).collect();
+        let mut cumulative = Vec::with_capacity(weights.len() + 1);
+        let mut running = 0.0f64;
+        cumulative.push(0.0);
+        for weight in weights {
+            running += weight / total;
+            cumulative.push(running as f32);
+        }
+        if let Some(last) = cumulative.last_mut() {
+            *last = 1.0;
+        }
+        Some(Self { probabilities, cumulative })
+    }
+
+    /// The index drawn by `u` in [0, 1) and its probability; never an index of probability 0.
+    #[must_use]
+    pub fn sample(&self, u: f32) -> (usize, f32) {
+        // First i with cumulative[i + 1] > u; entries of zero width can never be chosen.
+        let index = self.cumulative[1..].partition_point(|&bound| bound <= u).min(self.probabilities.len() - 1);
+        (index, self.probabilities[index])
+    }
+
+    /// The probability of `index`.
+    #[must_use]
+    pub fn probability(&self, index: usize) -> f32 {
+        self.probabilities[index]
+    }
+
+    /// How many entries there are.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.probabilities.len()
+    }
+
+    /// True when there are no entries (never, for a constructed distribution).
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.probabilities.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sampling_follows_the_weights_and_skips_zero_entries() {
+        let distribution = Distribution1d::new(&[1.0, 0.0, 3.0]).expect("valid");
+        let mut counts = [0usize; 3];
+        let n = 40_000;
+        for i in 0..n {
+            let (index, probability) = distribution.sample((i as f32 + 0.5) / n as f32);
+            assert_eq!(probability, distribution.probability(index));
+            counts[index] += 1;
+        }
+        assert_eq!(counts[1], 0);
+        assert_eq!(counts[0], n / 4);
+        assert!(Distribution1d::new(&[0.0, 0.0]).is_none());
+        assert!(Distribution1d::new(&[]).is_none());
+    }
+}

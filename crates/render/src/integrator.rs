@@ -1,0 +1,146 @@
+//! The path tracer: one camera path per call, with next-event estimation, BRDF sampling or both
+//! combined by multiple importance sampling (Veach 1997, ch. 9; pbrt-v4's `PathIntegrator`).
+//!
+//! At each vertex the direct-light strategy decides who may count emission:
+//! - `light`: the shadow-ray sample counts it; emission found by the continuation ray from a
+//!   vertex that sampled the lights is dropped (it was already counted);
+//! - `brdf`: only the continuation ray counts it;
+//! - `mis`: both count it, weighted by the heuristic, with the continuation sampler's own pdf as
+//!   the partner of the light pdf.
+//!
+//! Vertices with a delta BRDF (mirrors) never sample lights: their emission is counted in full
+//! by the next hit, which is why "no light is counted twice" holds for every combination.
+
+use glam::Vec3;
+
+use crate::offset::offset_ray_origin;
+use crate::sampler::SampleStream;
+use crate::scene::Scene;
+use crate::settings::RenderSettings;
+use crate::strategy::{DirectStrategy, RouletteMode};
+use crate::{max_channel, Rgb};
+
+/// The outcome of one camera path.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PathSample {
+    /// The radiance estimate carried by the path.
+    pub radiance: Rgb,
+    /// The part of `radiance` that light sampling (next-event estimation) contributed, after
+    /// its MIS weight: its share of the total shows which strategy carries which region.
+    pub light_radiance: Rgb,
+    /// Rays traced, closest-hit and shadow together.
+    pub rays: u32,
+}
+
+/// How the ray being traced was generated, which decides the MIS weight of emission it finds.
+#[derive(Clone, Copy, Debug)]
+enum Origin {
+    /// Camera ray or a mirror bounce: the emission is counted with weight 1.
+    Unweighted,
+    /// A sampled continuation from `point`, drawn with solid-angle density `pdf`;
+    /// `lights_sampled` tells whether that vertex also sampled the lights.
+    Sampled { point: Vec3, pdf: f32, lights_sampled: bool },
+}
+
+/// Traces the path that starts at `origin` along the unit `direction`.
+#[must_use]
+pub fn trace_path(
+    scene: &Scene,
+    settings: &RenderSettings,
+    origin: Vec3,
+    direction: Vec3,
+    stream: &mut SampleStream,
+) -> PathSample {
+    let lights = scene.lights();
+    // With no emitter, or no surface that light sampling can serve, NEE is left out entirely.
+    let sample_lights = settings.direct.samples_lights() && scene.summary().heuristics_apply;
+    let mut radiance = Rgb::ZERO;
+    let mut light_radiance = Rgb::ZERO;
+    let mut throughput = Rgb::ONE;
+    let mut ray_origin = origin;
+    let mut ray_direction = direction;
+    let mut came_from = Origin::Unweighted;
+    let mut rays = 0u32;
+    // Path segments traced so far, the current one included (Mitsuba 3's depth).
+    let mut depth = 1u32;
+    loop {
+        rays += 1;
+        let Some(hit) = scene.intersect(ray_origin, ray_direction) else { break };
+        let wo = -ray_direction;
+
+        let emitted = lights.emitted(hit.triangle, wo);
+        if emitted != Rgb::ZERO {
+            let weight = match came_from {
+                Origin::Unweighted | Origin::Sampled { lights_sampled: false, .. } => 1.0,
+                Origin::Sampled { point, pdf, lights_sampled: true } => match settings.direct {
+                    DirectStrategy::Light => 0.0,
+                    DirectStrategy::Brdf => 1.0,
+                    DirectStrategy::Mis => {
+                        let pdf_light = lights.pdf(settings.light_pick, point, hit.triangle, hit.point);
+                        settings.mis.weight(pdf, pdf_light)
+                    }
+                },
+            };
+            radiance += throughput * emitted * weight;
+        }
+        if settings.max_depth != 0 && depth >= settings.max_depth {
+            break;
+        }
+
+        let material = &scene.surface_of(hit.triangle).material;
+        if material.is_black() {
+            break;
+        }
+        // Two-sided reflection: shade about the normal on the side the ray came from.
+        let normal = if hit.normal.dot(wo) < 0.0 { -hit.normal } else { hit.normal };
+        let lights_sampled = sample_lights && !material.is_delta();
+
+        if lights_sampled {
+            if let Some(light) = lights.sample(settings.light_pick, hit.point, stream.next_1d(), stream.next_2d()) {
+                let cos_surface = light.wi.dot(normal);
+                let brdf = material.eval(wo, light.wi, normal);
+                if cos_surface > 0.0 && brdf != Rgb::ZERO {
+                    rays += 1;
+                    if scene.unoccluded(&hit, light.point, light.point_error, light.normal) {
+                        let weight = match settings.direct {
+                            DirectStrategy::Mis => {
+                                let pdf_continuation = settings.indirect.pdf(material, wo, light.wi, normal);
+                                settings.mis.weight(light.pdf, pdf_continuation)
+                            }
+                            _ => 1.0,
+                        };
+                        let contribution = throughput * brdf * light.radiance * (cos_surface * weight / light.pdf);
+                        radiance += contribution;
+                        light_radiance += contribution;
+                    }
+                }
+            }
+        }
+
+        let Some(sample) = settings.indirect.sample(material, wo, normal, stream) else { break };
+        throughput *= sample.weight;
+        if !(max_channel(throughput) > 0.0) {
+            break;
+        }
+        depth += 1;
+        let roulette = &settings.roulette;
+        if roulette.mode != RouletteMode::Off && depth > roulette.start_depth {
+            let survival = match roulette.mode {
+                RouletteMode::Fixed => roulette.survival_probability,
+                _ => max_channel(throughput).min(0.95),
+            };
+            if stream.next_1d() >= survival {
+                break;
+            }
+            throughput /= survival;
+        }
+        came_from = if sample.delta {
+            Origin::Unweighted
+        } else {
+            Origin::Sampled { point: hit.point, pdf: sample.pdf, lights_sampled }
+        };
+        ray_origin = offset_ray_origin(hit.point, hit.point_error, hit.normal, sample.wi);
+        ray_direction = sample.wi;
+    }
+    PathSample { radiance, light_radiance, rays }
+}

@@ -1,0 +1,228 @@
+//! Wavefront MTL parsing, with file and line in every error and a list of what is ignored.
+//!
+//! Mapping (issue 2): `Kd` diffuse albedo; `Ks` with `Ns` the modified Phong lobe; `illum 3` or
+//! `illum 5` an ideal mirror of reflectance `Ks`; `Ke` one-sided emission. Keywords this renderer
+//! does not model (textures, transparency, index of refraction, ambient) are collected so that
+//! the loader can name each of them once in a warning instead of dropping them silently.
+
+use std::collections::BTreeSet;
+use std::path::Path;
+
+use crate::error::{Error, Result};
+use crate::material::{Lambertian, Material, Mirror, Phong};
+use crate::Rgb;
+
+/// One `newmtl` block as written in the file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MtlEntry {
+    /// The material's name.
+    pub name: String,
+    /// `Kd`, black when absent.
+    pub diffuse: Rgb,
+    /// `Ks`, black when absent.
+    pub specular: Rgb,
+    /// `Ke`, black when absent.
+    pub emission: Rgb,
+    /// `Ns`, 0 when absent.
+    pub exponent: f32,
+    /// `illum`, 2 when absent.
+    pub illum: u32,
+    /// Line of the `newmtl` statement.
+    pub line: usize,
+}
+
+/// The parsed materials of one MTL file and the keywords it used that are ignored.
+#[derive(Clone, Debug, Default)]
+pub struct MtlLibrary {
+    /// Materials in file order.
+    pub entries: Vec<MtlEntry>,
+    /// Keywords present in the file but not modelled (e.g. `map_Kd`, `Ni`, `d`).
+    pub ignored: BTreeSet<String>,
+}
+
+/// A material ready to render: its BRDF, emission and any adjustment made on the way.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ResolvedMaterial {
+    /// The BRDF.
+    pub material: Material,
+    /// Emitted radiance, one-sided on the counter-clockwise side.
+    pub emission: Rgb,
+    /// A sentence to show the user when the values had to be changed (energy conservation).
+    pub warning: Option<String>,
+}
+
+/// Parses the MTL file at `path`.
+pub fn load_mtl(path: &Path) -> Result<MtlLibrary> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+    parse_mtl(&text, path)
+}
+
+/// Parses MTL text; `path` is only used in messages.
+pub fn parse_mtl(text: &str, path: &Path) -> Result<MtlLibrary> {
+    let mut library = MtlLibrary::default();
+    for (index, raw_line) in text.lines().enumerate() {
+        let line_number = index + 1;
+        let content = raw_line.split('#').next().unwrap_or("").trim();
+        let mut words = content.split_whitespace();
+        let Some(keyword) = words.next() else { continue };
+        let arguments: Vec<&str> = words.collect();
+        if keyword == "newmtl" {
+            let name = arguments.join(" ");
+            if name.is_empty() {
+                return Err(Error::parse(path, line_number, "newmtl without a name"));
+            }
+            library.entries.push(MtlEntry {
+                name,
+                diffuse: Rgb::ZERO,
+                specular: Rgb::ZERO,
+                emission: Rgb::ZERO,
+                exponent: 0.0,
+                illum: 2,
+                line: line_number,
+            });
+            continue;
+        }
+        let is_modelled = matches!(keyword, "Kd" | "Ks" | "Ke" | "Ns" | "illum");
+        if !is_modelled {
+            library.ignored.insert(keyword.to_string());
+            continue;
+        }
+        let Some(entry) = library.entries.last_mut() else {
+            return Err(Error::parse(path, line_number, format!("`{keyword}` before any `newmtl`")));
+        };
+        match keyword {
+            "Kd" => entry.diffuse = parse_color(&arguments, path, line_number, keyword, 1.0)?,
+            "Ks" => entry.specular = parse_color(&arguments, path, line_number, keyword, 1.0)?,
+            "Ke" => entry.emission = parse_color(&arguments, path, line_number, keyword, f32::MAX)?,
+            "Ns" => {
+                let exponent = parse_single(&arguments, path, line_number, keyword)?;
+                if !(0.0..=1e9).contains(&exponent) {
+                    return Err(Error::parse(path, line_number, format!("Ns {exponent} is outside [0, 1e9]")));
+                }
+                entry.exponent = exponent;
+            }
+            _ => {
+                let value = parse_single(&arguments, path, line_number, keyword)?;
+                if value.fract() != 0.0 || !(0.0..=10.0).contains(&value) {
+                    return Err(Error::parse(path, line_number, format!("illum must be a whole number from 0 to 10, got {value}")));
+                }
+                entry.illum = value as u32;
+            }
+        }
+    }
+    Ok(library)
+}
+
+impl MtlEntry {
+    /// The BRDF and emission this entry stands for, after energy conservation.
+    #[must_use]
+    pub fn resolve(&self) -> ResolvedMaterial {
+        if matches!(self.illum, 3 | 5) {
+            return ResolvedMaterial {
+                material: Material::Mirror(Mirror { reflectance: self.specular }),
+                emission: self.emission,
+                warning: None,
+            };
+        }
+        if self.specular == Rgb::ZERO {
+            return ResolvedMaterial {
+                material: Material::Lambertian(Lambertian { albedo: self.diffuse }),
+                emission: self.emission,
+                warning: None,
+            };
+        }
+        // A BRDF may not reflect more than it receives: scale Kd and Ks down together in every
+        // channel where they sum to more than one.
+        let sum = self.diffuse + self.specular;
+        let scale = Rgb::ONE / sum.max(Rgb::ONE);
+        let warning = (scale != Rgb::ONE).then(|| {
+            format!(
+                "material `{}` (line {}): Kd + Ks = {:?} exceeds 1; scaled down to conserve energy",
+                self.name,
+                self.line,
+                sum.to_array()
+            )
+        });
+        ResolvedMaterial {
+            material: Material::Phong(Phong::new(self.diffuse * scale, self.specular * scale, self.exponent)),
+            emission: self.emission,
+            warning,
+        }
+    }
+}
+
+fn parse_single(arguments: &[&str], path: &Path, line: usize, keyword: &str) -> Result<f32> {
+    let [word] = arguments else {
+        return Err(Error::parse(path, line, format!("`{keyword}` takes one number, got {}", arguments.len())));
+    };
+    parse_finite(word, path, line, keyword)
+}
+
+fn parse_finite(word: &str, path: &Path, line: usize, keyword: &str) -> Result<f32> {
+    let value: f32 = word
+        .parse()
+        .map_err(|_| Error::parse(path, line, format!("`{keyword}`: `{word}` is not a number")))?;
+    if !value.is_finite() {
+        return Err(Error::parse(path, line, format!("`{keyword}`: `{word}` is not finite")));
+    }
+    Ok(value)
+}
+
+/// An RGB triple (or one grey value) in [0, `max`].
+fn parse_color(arguments: &[&str], path: &Path, line: usize, keyword: &str, max: f32) -> Result<Rgb> {
+    if arguments.first().is_some_and(|word| word.starts_with("spectral") || word.starts_with("xyz")) {
+        return Err(Error::parse(path, line, format!("`{keyword}`: only RGB colours are supported")));
+    }
+    let values = arguments
+        .iter()
+        .map(|word| parse_finite(word, path, line, keyword))
+        .collect::<Result<Vec<f32>>>()?;
+    let color = match values.as_slice() {
+        [grey] => Rgb::splat(*grey),
+        [red, green, blue] => Rgb::new(*red, *green, *blue),
+        _ => return Err(Error::parse(path, line, format!("`{keyword}` takes 1 or 3 numbers, got {}", values.len()))),
+    };
+    if color.min_element() < 0.0 || color.max_element() > max {
+        return Err(Error::parse(path, line, format!("`{keyword}` {:?} is outside [0, {max}]", color.to_array())));
+    }
+    Ok(color)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cornell_style_blocks_parse_with_comments_and_crlf() {
+        let text = "newmtl light\r\n  Ns 10\r\n  Ni 1.0\r\n  Ka 0.78 0.78 0.78 # White\r\n  Kd 0.78 0.78 0.78\r\n  Ke 17 12 4\r\n";
+        let library = parse_mtl(text, Path::new("box.mtl")).expect("parses");
+        assert_eq!(library.entries.len(), 1);
+        assert_eq!(library.entries[0].emission, Rgb::new(17.0, 12.0, 4.0));
+        assert_eq!(library.ignored.iter().cloned().collect::<Vec<_>>(), ["Ka", "Ni"]);
+        assert!(matches!(library.entries[0].resolve().material, Material::Lambertian(_)));
+    }
+
+    #[test]
+    fn errors_name_file_and_line() {
+        let error = parse_mtl("newmtl a\nKd 0.5 nan 0.5\n", Path::new("x.mtl")).expect_err("NaN is rejected");
+        assert_eq!(error.to_string(), "x.mtl:2: `Kd`: `nan` is not finite");
+        let error = parse_mtl("Kd 0.5 0.5 0.5\n", Path::new("x.mtl")).expect_err("no newmtl");
+        assert!(error.to_string().starts_with("x.mtl:1:"));
+        let error = parse_mtl("newmtl a\nKd 1.5 0 0\n", Path::new("x.mtl")).expect_err("albedo above one");
+        assert!(error.to_string().contains("outside [0, 1]"));
+        assert!(parse_mtl("newmtl a\nNs -3\n", Path::new("x.mtl")).is_err());
+        assert!(parse_mtl("newmtl a\nKe 1 2\n", Path::new("x.mtl")).is_err());
+    }
+
+    #[test]
+    fn phong_energy_is_conserved_with_a_warning() {
+        let library = parse_mtl("newmtl glossy\nKd 0.8 0.2 0.2\nKs 0.5 0.5 0.5\nNs 100\n", Path::new("x.mtl")).expect("parses");
+        let resolved = library.entries[0].resolve();
+        let Material::Phong(phong) = resolved.material else { panic!("expected Phong") };
+        assert!(((phong.diffuse + phong.specular).x - 1.0).abs() < 1e-6);
+        assert_eq!(phong.specular.y, 0.5, "channels under one are untouched");
+        assert!(resolved.warning.is_some());
+        let mirror = parse_mtl("newmtl m\nKs 0.9 0.9 0.9\nillum 3\n", Path::new("x.mtl")).expect("parses");
+        assert!(mirror.entries[0].resolve().material.is_delta());
+    }
+}

@@ -1,0 +1,75 @@
+//! Rendering passes over a film, in parallel and deterministic.
+//!
+//! Sample `s` of pixel `p` always draws its numbers from `SampleStream::new(seed, p, s)`, and each
+//! pixel adds its samples to its own statistics in sample order. Threads only decide which pixels
+//! run where, so the film after N samples is bit-identical for any thread count and any split of
+//! N into passes.
+
+use rayon::prelude::*;
+
+use crate::camera::Camera;
+use crate::film::Film;
+use crate::integrator::{trace_path, PathSample};
+use crate::sampler::SampleStream;
+use crate::scene::Scene;
+use crate::settings::RenderSettings;
+
+/// What a render needs besides its film: scene, camera, estimator and seed.
+#[derive(Clone, Copy)]
+pub struct RenderJob<'scene> {
+    /// The scene.
+    pub scene: &'scene Scene,
+    /// The camera, in scene space.
+    pub camera: Camera,
+    /// The estimator.
+    pub settings: RenderSettings,
+    /// Seed of the counter-based sampler.
+    pub seed: u64,
+}
+
+/// Work done by one pass.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PassStats {
+    /// Camera paths traced.
+    pub samples: u64,
+    /// Rays traced, closest-hit and shadow.
+    pub rays: u64,
+}
+
+impl RenderJob<'_> {
+    /// Sample `sample_index` of pixel (`x`, `y`).
+    #[must_use]
+    pub fn sample_pixel(&self, x: u32, y: u32, sample_index: u32) -> PathSample {
+        let pixel_index = u64::from(y) * u64::from(self.camera.width()) + u64::from(x);
+        let mut stream = SampleStream::new(self.seed, pixel_index, u64::from(sample_index));
+        let jitter = stream.next_2d();
+        let direction = self.camera.direction(x, y, jitter);
+        trace_path(self.scene, &self.settings, self.camera.eye(), direction, &mut stream)
+    }
+
+    /// Adds `samples` samples to every pixel of `film`, continuing its sample indices.
+    /// Runs on the current rayon pool.
+    pub fn render_pass(&self, film: &mut Film, samples: u32) -> PassStats {
+        assert_eq!((film.width(), film.height()), (self.camera.width(), self.camera.height()), "film and camera sizes differ");
+        let first_sample = film.samples_per_pixel();
+        let width = film.width() as usize;
+        let pixel_count = film.pixels().len() as u64;
+        let pixels = film.begin_pass(samples);
+        let rays = pixels
+            .par_chunks_mut(width)
+            .enumerate()
+            .map(|(y, row)| {
+                let mut rays = 0u64;
+                for (x, pixel) in row.iter_mut().enumerate() {
+                    for sample_index in first_sample..first_sample + samples {
+                        let path = self.sample_pixel(x as u32, y as u32, sample_index);
+                        rays += u64::from(path.rays);
+                        pixel.add(path.radiance, path.light_radiance);
+                    }
+                }
+                rays
+            })
+            .sum::<u64>();
+        PassStats { samples: u64::from(samples) * pixel_count, rays }
+    }
+}

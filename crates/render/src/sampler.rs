@@ -1,0 +1,94 @@
+//! Counter-based random numbers: every value is a hash of (seed, pixel, sample index, dimension).
+//!
+//! Because nothing is carried from one sample to the next, a render is a pure function of its
+//! inputs: the number of threads, the order of tiles and the split into progressive passes cannot
+//! change a single bit of the output (the design of pbrt-v4's `IndependentSampler`, keyed by a
+//! hash rather than a seeded stream).
+
+use glam::Vec2;
+
+/// A stream of uniform numbers in [0, 1) for one sample of one pixel.
+#[derive(Clone, Copy, Debug)]
+pub struct SampleStream {
+    key: u64,
+    dimension: u64,
+}
+
+/// 2^-24: turns the top 24 bits of a hash into a float in [0, 1) with every value exact.
+const UNIT_FROM_BITS: f32 = 1.0 / 16_777_216.0;
+
+impl SampleStream {
+    /// The stream of sample `sample_index` of pixel `pixel_index` under `seed`.
+    #[must_use]
+    pub fn new(seed: u64, pixel_index: u64, sample_index: u64) -> Self {
+        let key = mix64(mix64(seed ^ 0x9E37_79B9_7F4A_7C15) ^ pixel_index.wrapping_mul(0xD1B5_4A32_D192_ED03))
+            ^ mix64(sample_index.wrapping_add(0x8CB9_2BA7_2F3D_8DD7));
+        Self { key: mix64(key), dimension: 0 }
+    }
+
+    /// The next uniform number in [0, 1).
+    #[inline]
+    pub fn next_1d(&mut self) -> f32 {
+        let bits = mix64(self.key ^ self.dimension.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        self.dimension += 1;
+        (bits >> 40) as f32 * UNIT_FROM_BITS
+    }
+
+    /// The next two uniform numbers in [0, 1)^2.
+    #[inline]
+    pub fn next_2d(&mut self) -> Vec2 {
+        let first = self.next_1d();
+        Vec2::new(first, self.next_1d())
+    }
+
+    /// The next uniform number in [0, 1) with 53 bits, for the f64 code paths.
+    #[inline]
+    pub fn next_f64(&mut self) -> f64 {
+        let bits = mix64(self.key ^ self.dimension.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        self.dimension += 1;
+        (bits >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
+    }
+}
+
+/// The SplitMix64 finaliser (Steele, Lea and Flood 2014): a bijective 64-bit mixer whose output
+/// passes BigCrush when fed a counter.
+#[inline]
+#[must_use]
+pub fn mix64(mut value: u64) -> u64 {
+    value = (value ^ (value >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    value = (value ^ (value >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    value ^ (value >> 31)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn streams_are_pure_functions_of_their_key() {
+        let mut first = SampleStream::new(7, 1234, 56);
+        let mut again = SampleStream::new(7, 1234, 56);
+        for _ in 0..100 {
+            assert_eq!(first.next_1d().to_bits(), again.next_1d().to_bits());
+        }
+        let mut other_sample = SampleStream::new(7, 1234, 57);
+        let mut reference = SampleStream::new(7, 1234, 56);
+        let same = (0..100).filter(|_| other_sample.next_1d() == reference.next_1d()).count();
+        assert!(same < 3, "neighbouring sample indices must give unrelated streams");
+    }
+
+    #[test]
+    fn values_lie_in_the_unit_interval_with_the_right_mean() {
+        let mut total = 0.0f64;
+        let count = 200_000;
+        for sample in 0..count {
+            let value = SampleStream::new(1, 0, sample).next_1d();
+            assert!((0.0..1.0).contains(&value));
+            total += f64::from(value);
+        }
+        // The mean of n uniforms has standard deviation 1/sqrt(12 n); 5 sigma never flakes here
+        // because the seed is fixed.
+        let sigma = (1.0 / (12.0 * count as f64)).sqrt();
+        assert!((total / count as f64 - 0.5).abs() < 5.0 * sigma);
+    }
+}

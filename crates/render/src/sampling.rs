@@ -1,0 +1,163 @@
+//! Warps from the unit square to directions and points, each beside its density
+//! (pbrt-v4's `util/sampling.h` pairs: `sample_*` and `*_pdf`).
+//!
+//! Local directions use the shading frame's convention: +z is the normal or the lobe axis.
+
+use std::f32::consts::{FRAC_1_PI, FRAC_PI_2, FRAC_PI_4, PI};
+
+use glam::{Vec2, Vec3};
+
+/// 1 / (2 pi).
+pub const INV_TWO_PI: f32 = 0.5 * FRAC_1_PI;
+
+/// Shirley and Chiu's concentric map of the square onto the unit disk, area-preserving.
+#[must_use]
+pub fn sample_concentric_disk(u: Vec2) -> Vec2 {
+    let offset = 2.0 * u - Vec2::ONE;
+    if offset == Vec2::ZERO {
+        return Vec2::ZERO;
+    }
+    let (radius, theta) = if offset.x.abs() > offset.y.abs() {
+        (offset.x, FRAC_PI_4 * (offset.y / offset.x))
+    } else {
+        (offset.y, FRAC_PI_2 - FRAC_PI_4 * (offset.x / offset.y))
+    };
+    let (sin, cos) = theta.sin_cos();
+    Vec2::new(radius * cos, radius * sin)
+}
+
+/// A direction on the +z hemisphere with density cos(theta) / pi (Malley's method): uniform in
+/// projected solid angle.
+#[must_use]
+pub fn sample_cosine_hemisphere(u: Vec2) -> Vec3 {
+    let disk = sample_concentric_disk(u);
+    let z = (1.0 - disk.length_squared()).max(0.0).sqrt();
+    Vec3::new(disk.x, disk.y, z)
+}
+
+/// Density of [`sample_cosine_hemisphere`] in solid angle.
+#[inline]
+#[must_use]
+pub fn cosine_hemisphere_pdf(cos_theta: f32) -> f32 {
+    cos_theta.max(0.0) * FRAC_1_PI
+}
+
+/// A direction on the +z hemisphere with uniform density 1 / (2 pi) in solid angle.
+#[must_use]
+pub fn sample_uniform_hemisphere(u: Vec2) -> Vec3 {
+    let z = u.x;
+    let radius = (1.0 - z * z).max(0.0).sqrt();
+    let phi = 2.0 * PI * u.y;
+    let (sin, cos) = phi.sin_cos();
+    Vec3::new(radius * cos, radius * sin, z)
+}
+
+/// Density of [`sample_uniform_hemisphere`] in solid angle, for a direction with this cosine.
+#[inline]
+#[must_use]
+pub fn uniform_hemisphere_pdf(cos_theta: f32) -> f32 {
+    if cos_theta > 0.0 {
+        INV_TWO_PI
+    } else {
+        0.0
+    }
+}
+
+/// A direction around the +z axis with density (n + 1) / (2 pi) cos^n(alpha) (the Phong lobe,
+/// inversion method: cos alpha = u^(1 / (n + 1))).
+///
+/// Computed in f64 with `expm1`, because for n = 10^6 the cosine differs from 1 by less than
+/// f32's spacing near 1 and `sqrt(1 - cos^2)` would lose every digit of the sine.
+#[must_use]
+pub fn sample_phong_lobe(u: Vec2, exponent: f32) -> Vec3 {
+    // 1 - u keeps the argument of ln in (0, 1]; ln(1) = 0 gives the axis itself.
+    let log_u = (1.0 - f64::from(u.x)).ln();
+    let one_minus_cos = -(log_u / (f64::from(exponent) + 1.0)).exp_m1();
+    let sin_squared = one_minus_cos * (2.0 - one_minus_cos);
+    let sin_alpha = sin_squared.max(0.0).sqrt() as f32;
+    let cos_alpha = (1.0 - one_minus_cos) as f32;
+    let phi = 2.0 * PI * u.y;
+    let (sin_phi, cos_phi) = phi.sin_cos();
+    Vec3::new(sin_alpha * cos_phi, sin_alpha * sin_phi, cos_alpha)
+}
+
+/// cos^n of the angle between two unit vectors, accurate for huge n: 1 - cos is taken from the
+/// chord length, |a - b|^2 / 2, and the power as exp(n ln(1 - that)).
+#[must_use]
+pub fn cos_power_between(direction: Vec3, axis: Vec3, exponent: f32) -> f32 {
+    let cos = direction.dot(axis);
+    if cos <= 0.0 {
+        return 0.0;
+    }
+    let chord = (direction - axis).as_dvec3().length_squared();
+    let one_minus_cos = (0.5 * chord).min(1.0);
+    (f64::from(exponent) * (-one_minus_cos).ln_1p()).exp() as f32
+}
+
+/// Density of [`sample_phong_lobe`] in solid angle, given cos^n(alpha).
+#[inline]
+#[must_use]
+pub fn phong_lobe_pdf(cos_power: f32, exponent: f32) -> f32 {
+    (exponent + 1.0) * INV_TWO_PI * cos_power
+}
+
+/// Barycentric coordinates (b0, b1, b2) of a point uniform in area on a triangle
+/// (the square-root parameterisation, Turk 1990).
+#[must_use]
+pub fn sample_uniform_triangle(u: Vec2) -> Vec3 {
+    let root = u.x.sqrt();
+    let b0 = 1.0 - root;
+    let b1 = u.y * root;
+    Vec3::new(b0, b1, (1.0 - b0 - b1).max(0.0))
+}
+
+/// Converts a density per unit area at a point seen at `distance` with cosine `cos_at_point` into a
+/// density per unit solid angle: p_omega = p_A d^2 / |cos| (Veach 1997, eq. 8.10).
+#[inline]
+#[must_use]
+pub fn solid_angle_from_area_pdf(pdf_area: f32, distance_squared: f32, cos_at_point: f32) -> f32 {
+    let cos = cos_at_point.abs();
+    if cos <= 0.0 {
+        0.0
+    } else {
+        pdf_area * distance_squared / cos
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn warps_stay_on_their_domains() {
+        for i in 0..64 {
+            for j in 0..64 {
+                let u = Vec2::new(i as f32 / 64.0, j as f32 / 64.0);
+                let cosine = sample_cosine_hemisphere(u);
+                assert!(cosine.z >= 0.0 && (cosine.length() - 1.0).abs() < 1e-5);
+                let uniform = sample_uniform_hemisphere(u);
+                assert!(uniform.z >= 0.0 && (uniform.length() - 1.0).abs() < 1e-5);
+                for exponent in [0.0, 1.0, 1e3, 1e6] {
+                    let lobe = sample_phong_lobe(u, exponent);
+                    assert!(lobe.z >= 0.0 && (lobe.length() - 1.0).abs() < 1e-5);
+                }
+                let barycentric = sample_uniform_triangle(u);
+                assert!(barycentric.min_element() >= 0.0);
+                assert!((barycentric.element_sum() - 1.0).abs() < 1e-6);
+            }
+        }
+    }
+
+    #[test]
+    fn phong_lobe_keeps_its_width_at_a_million() {
+        // Half of the mass of cos^n lies within alpha where cos^(n+1) = 1/2, i.e.
+        // alpha ~ sqrt(2 ln 2 / (n + 1)); f32 arithmetic would return the axis itself.
+        let exponent = 1e6;
+        let lobe = sample_phong_lobe(Vec2::new(0.5, 0.0), exponent);
+        let alpha = lobe.x.atan2(lobe.z);
+        let expected = (2.0 * std::f32::consts::LN_2 / (exponent + 1.0)).sqrt();
+        assert!((alpha / expected - 1.0).abs() < 1e-3, "alpha {alpha} expected {expected}");
+        let power = cos_power_between(lobe, Vec3::Z, exponent);
+        assert!((power - 0.5).abs() < 1e-3, "cos^n at the median is 1/2, got {power}");
+    }
+}

@@ -1,0 +1,289 @@
+//! A loaded scene: triangles, their surfaces, the lights, the BVH, and what the scene needs.
+//!
+//! Geometry is moved at load into a normalised "scene space": centred on its bounding box and
+//! scaled by a power of two (exact in floating point) so that its largest extent is about 1024.
+//! Radiance is invariant under a similarity transform, so images do not change; what changes is
+//! that obvhs's fixed 1e-4 near limit becomes ~1e-7 of the scene size, the order of f32 rounding
+//! of a hit point, for scenes of size 1e-6 and 1e6 alike.
+
+use std::collections::BTreeSet;
+use std::path::Path;
+
+use glam::{DVec3, Vec3};
+
+use crate::bvh::Bvh;
+use crate::camera::{Camera, CameraSpec};
+use crate::error::{Error, Result};
+use crate::light::{Emitter, Lights};
+use crate::material::{Lambertian, Material, MaterialKind};
+use crate::obj::{load_obj, ObjMesh};
+use crate::offset::{interpolate_with_error, offset_ray_origin};
+use crate::strategy::{DirectStrategy, IndirectStrategy};
+use crate::Rgb;
+
+/// The target size of the scene's largest extent in scene space.
+const SCENE_SPACE_EXTENT: f64 = 1024.0;
+
+/// A material together with its emission: what a triangle is made of.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Surface {
+    /// The MTL name, or `(default)`.
+    pub name: String,
+    /// The BRDF.
+    pub material: Material,
+    /// Emitted radiance on the counter-clockwise side.
+    pub emission: Rgb,
+}
+
+/// One triangle in scene space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SceneTriangle {
+    /// Vertices in scene space.
+    pub vertices: [Vec3; 3],
+    /// Unit counter-clockwise geometric normal.
+    pub normal: Vec3,
+    /// Index into [`Scene::surfaces`].
+    pub surface: u32,
+}
+
+/// Where a ray hit the scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfaceHit {
+    /// The hit point, from barycentrics.
+    pub point: Vec3,
+    /// Bound on the rounding error of `point`, per axis.
+    pub point_error: Vec3,
+    /// Unit counter-clockwise geometric normal of the triangle.
+    pub normal: Vec3,
+    /// Index of the triangle.
+    pub triangle: u32,
+    /// Distance along the (unit) ray direction.
+    pub distance: f32,
+}
+
+/// The similarity transform from file coordinates to scene space: (p - center) * scale.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SceneTransform {
+    /// Centre of the bounding box in file coordinates.
+    pub center: DVec3,
+    /// A power of two.
+    pub scale: f64,
+}
+
+impl SceneTransform {
+    /// A point of the file in scene space.
+    #[must_use]
+    pub fn scene_from_file(&self, point: Vec3) -> Vec3 {
+        ((point.as_dvec3() - self.center) * self.scale).as_vec3()
+    }
+}
+
+/// What a scene contains and which estimators make a difference on it (issue 2's
+/// "leave out what the scene does not need").
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct SceneSummary {
+    /// Number of triangles.
+    pub triangles: usize,
+    /// Number of emitting triangles.
+    pub emitters: usize,
+    /// Kinds of material that occur.
+    pub material_kinds: Vec<MaterialKind>,
+    /// Direct-light strategies that apply: all three when there are lights and a non-delta
+    /// surface, otherwise only `brdf` (light sampling has nothing to do).
+    pub direct_strategies: Vec<DirectStrategy>,
+    /// Continuation samplers that apply: only the BRDF's own when every surface is a mirror.
+    pub indirect_strategies: Vec<IndirectStrategy>,
+    /// Whether the MIS heuristic can change anything.
+    pub heuristics_apply: bool,
+    /// Whether Phong parameters exist in the scene.
+    pub has_phong: bool,
+    /// Bounding box of the file's geometry, in file coordinates.
+    pub bounds_min: [f32; 3],
+    /// See `bounds_min`.
+    pub bounds_max: [f32; 3],
+}
+
+/// A scene ready to render.
+pub struct Scene {
+    triangles: Vec<SceneTriangle>,
+    surfaces: Vec<Surface>,
+    bvh: Bvh,
+    lights: Lights,
+    transform: SceneTransform,
+    summary: SceneSummary,
+    warnings: Vec<String>,
+}
+
+impl Scene {
+    /// Loads an OBJ file (and its MTL libraries).
+    pub fn load_obj(path: &Path) -> Result<Self> {
+        Self::from_mesh(load_obj(path)?)
+    }
+
+    /// Builds a scene from a parsed OBJ mesh: resolves materials, normalises the scale, finds the
+    /// emitters and builds the BVH.
+    pub fn from_mesh(mesh: ObjMesh) -> Result<Self> {
+        let mut warnings = Vec::new();
+        let mut surfaces: Vec<Surface> = Vec::with_capacity(mesh.materials.len() + 1);
+        for entry in &mesh.materials {
+            let resolved = entry.resolve();
+            warnings.extend(resolved.warning);
+            surfaces.push(Surface { name: entry.name.clone(), material: resolved.material, emission: resolved.emission });
+        }
+        let default_surface = surfaces.len() as u32;
+        if mesh.triangles.iter().any(|triangle| triangle.material.is_none()) {
+            warnings.push("faces before any `usemtl` get a grey Lambertian default (albedo 0.5)".into());
+        }
+        surfaces.push(Surface {
+            name: "(default)".into(),
+            material: Material::Lambertian(Lambertian { albedo: Rgb::splat(0.5) }),
+            emission: Rgb::ZERO,
+        });
+        if !mesh.ignored.is_empty() {
+            let list: Vec<&str> = mesh.ignored.iter().map(String::as_str).collect();
+            warnings.push(format!("ignored (not modelled by pathlab): {}", list.join(", ")));
+        }
+
+        let (min, max) = mesh
+            .positions
+            .iter()
+            .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(min, max), point| (min.min(*point), max.max(*point)));
+        let extent = f64::from((max - min).max_element());
+        let scale = if extent > 0.0 { (SCENE_SPACE_EXTENT / extent).log2().round().exp2() } else { 1.0 };
+        let transform = SceneTransform { center: 0.5 * (min.as_dvec3() + max.as_dvec3()), scale };
+        let positions: Vec<Vec3> = mesh.positions.iter().map(|point| transform.scene_from_file(*point)).collect();
+
+        let mut triangles = Vec::with_capacity(mesh.triangles.len());
+        let mut emitters = Vec::new();
+        for triangle in &mesh.triangles {
+            let vertices = triangle.vertices.map(|index| positions[index as usize]);
+            let cross = (vertices[1] - vertices[0]).cross(vertices[2] - vertices[0]);
+            let area = 0.5 * cross.length();
+            let normal = cross.normalize_or_zero();
+            if !(area > 0.0) || normal == Vec3::ZERO {
+                return Err(Error::parse(&mesh.path, triangle.line, "triangle has zero area at single precision"));
+            }
+            let surface = triangle.material.unwrap_or(default_surface);
+            let emission = surfaces[surface as usize].emission;
+            if emission != Rgb::ZERO {
+                emitters.push(Emitter { triangle: triangles.len() as u32, vertices, normal, area, radiance: emission });
+            }
+            triangles.push(SceneTriangle { vertices, normal, surface });
+        }
+        if emitters.is_empty() {
+            warnings.push("the scene has no emitters: every image of it is black, and light sampling is skipped".into());
+        }
+
+        let bvh = Bvh::build(&triangles.iter().map(|triangle| triangle.vertices).collect::<Vec<_>>());
+        let lights = Lights::new(emitters, triangles.len());
+        let summary = summarize(&triangles, &surfaces, &lights, min, max);
+        Ok(Self { triangles, surfaces, bvh, lights, transform, summary, warnings })
+    }
+
+    /// The closest surface along the unit direction `direction` from `origin`.
+    #[must_use]
+    pub fn intersect(&self, origin: Vec3, direction: Vec3) -> Option<SurfaceHit> {
+        let found = self.bvh.closest_hit(origin, direction, f32::INFINITY)?;
+        let triangle = &self.triangles[found.triangle as usize];
+        let (point, point_error) = interpolate_with_error(&triangle.vertices, found.hit.barycentric);
+        Some(SurfaceHit { point, point_error, normal: triangle.normal, triangle: found.triangle, distance: found.hit.t })
+    }
+
+    /// True when the segment from surface point `from` to light point `to` is unblocked.
+    /// Both ends are offset by their own rounding-error bounds, and the ray stops just short of
+    /// the far end, as pbrt-v4's `SpawnRayTo`.
+    #[must_use]
+    pub fn unoccluded(&self, from: &SurfaceHit, to: Vec3, to_error: Vec3, to_normal: Vec3) -> bool {
+        let toward = to - from.point;
+        let origin = offset_ray_origin(from.point, from.point_error, from.normal, toward);
+        let end = offset_ray_origin(to, to_error, to_normal, origin - to);
+        let segment = end - origin;
+        let length = segment.length();
+        if !(length > 0.0) {
+            return true;
+        }
+        !self.bvh.occluded(origin, segment / length, length * (1.0 - 1e-4))
+    }
+
+    /// The surface of triangle `triangle`.
+    #[must_use]
+    pub fn surface_of(&self, triangle: u32) -> &Surface {
+        &self.surfaces[self.triangles[triangle as usize].surface as usize]
+    }
+
+    /// All surfaces; the last is the default one.
+    #[must_use]
+    pub fn surfaces(&self) -> &[Surface] {
+        &self.surfaces
+    }
+
+    /// All triangles in scene space.
+    #[must_use]
+    pub fn triangles(&self) -> &[SceneTriangle] {
+        &self.triangles
+    }
+
+    /// The emitters.
+    #[must_use]
+    pub fn lights(&self) -> &Lights {
+        &self.lights
+    }
+
+    /// The transform from file coordinates into scene space.
+    #[must_use]
+    pub fn transform(&self) -> SceneTransform {
+        self.transform
+    }
+
+    /// What the scene contains and which strategies apply.
+    #[must_use]
+    pub fn summary(&self) -> &SceneSummary {
+        &self.summary
+    }
+
+    /// Things the user should know about the scene (ignored MTL keywords, energy fixes, no
+    /// lights).
+    #[must_use]
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
+    /// Memory held by the BVH and triangles, in bytes.
+    #[must_use]
+    pub fn memory_bytes(&self) -> usize {
+        self.bvh.memory_bytes() + self.triangles.len() * std::mem::size_of::<SceneTriangle>()
+    }
+
+    /// A camera in scene space from a specification in file coordinates.
+    pub fn camera(&self, spec: &CameraSpec, width: u32, height: u32) -> Result<Camera> {
+        spec.validate()?;
+        if !(1..=16384).contains(&width) || !(1..=16384).contains(&height) {
+            return Err(Error::Setting(format!("image size must be 1 to 16384 pixels a side, got {width}x{height}")));
+        }
+        let eye = self.transform.scene_from_file(Vec3::from(spec.eye));
+        let target = self.transform.scene_from_file(Vec3::from(spec.target));
+        if eye == target {
+            return Err(Error::Setting("camera eye and target coincide at single precision".into()));
+        }
+        Ok(Camera::new(eye, target, Vec3::from(spec.up), spec.fov_y_degrees, width, height))
+    }
+}
+
+fn summarize(triangles: &[SceneTriangle], surfaces: &[Surface], lights: &Lights, min: Vec3, max: Vec3) -> SceneSummary {
+    let used: BTreeSet<u32> = triangles.iter().map(|triangle| triangle.surface).collect();
+    let used_materials: Vec<&Material> = used.iter().map(|&index| &surfaces[index as usize].material).collect();
+    let material_kinds: BTreeSet<MaterialKind> = used_materials.iter().map(|material| material.kind()).collect();
+    let has_non_delta = used_materials.iter().any(|material| !material.is_delta() && !material.is_black());
+    let light_sampling_applies = !lights.is_empty() && has_non_delta;
+    SceneSummary {
+        triangles: triangles.len(),
+        emitters: lights.emitters().len(),
+        has_phong: material_kinds.contains(&MaterialKind::Phong),
+        material_kinds: material_kinds.into_iter().collect(),
+        direct_strategies: if light_sampling_applies { DirectStrategy::ALL.to_vec() } else { vec![DirectStrategy::Brdf] },
+        indirect_strategies: if has_non_delta { IndirectStrategy::ALL.to_vec() } else { vec![IndirectStrategy::Brdf] },
+        heuristics_apply: light_sampling_applies,
+        bounds_min: min.to_array(),
+        bounds_max: max.to_array(),
+    }
+}

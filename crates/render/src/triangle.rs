@@ -1,0 +1,166 @@
+//! Watertight ray-triangle intersection (Woop, Benthin and Wald 2013).
+//!
+//! obvhs's own `RtTriangle::intersect` lets rays slip through shared edges, which makes a closed
+//! scene leak light. This test shears the ray to +z once per ray, so that two triangles sharing an
+//! edge compute the edge function from the very same floating-point inputs: a ray through the
+//! edge hits at least one of them. Ties (an edge function exactly 0) are redone in f64, as the
+//! paper prescribes.
+
+use glam::{Vec3, Vec3A};
+
+/// A ray prepared for the watertight test: the axis permutation and shear.
+#[derive(Clone, Copy, Debug)]
+pub struct ShearedRay {
+    origin: Vec3A,
+    axis_x: usize,
+    axis_y: usize,
+    axis_z: usize,
+    shear_x: f32,
+    shear_y: f32,
+    shear_z: f32,
+}
+
+impl ShearedRay {
+    /// Prepares a ray; `direction` need not be normalised, and t is measured in its length.
+    #[must_use]
+    pub fn new(origin: Vec3, direction: Vec3) -> Self {
+        let magnitude = direction.abs();
+        let axis_z = if magnitude.x > magnitude.y {
+            if magnitude.x > magnitude.z {
+                0
+            } else {
+                2
+            }
+        } else if magnitude.y > magnitude.z {
+            1
+        } else {
+            2
+        };
+        let mut axis_x = (axis_z + 1) % 3;
+        let mut axis_y = (axis_x + 1) % 3;
+        // Keep the winding of the sheared triangle: swap when looking down -z.
+        if direction[axis_z] < 0.0 {
+            std::mem::swap(&mut axis_x, &mut axis_y);
+        }
+        Self {
+            origin: origin.into(),
+            axis_x,
+            axis_y,
+            axis_z,
+            shear_x: direction[axis_x] / direction[axis_z],
+            shear_y: direction[axis_y] / direction[axis_z],
+            shear_z: 1.0 / direction[axis_z],
+        }
+    }
+}
+
+/// A triangle's three vertices, laid out for intersection.
+#[derive(Clone, Copy, Debug)]
+pub struct TriangleVertices(pub [Vec3A; 3]);
+
+/// Where a ray meets a triangle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TriangleHit {
+    /// Distance along the ray in units of its direction's length.
+    pub t: f32,
+    /// Barycentric weights of the three vertices, summing to one.
+    pub barycentric: Vec3,
+}
+
+impl TriangleVertices {
+    /// The hit of `ray` with this triangle in (0, `t_max`), from either side.
+    #[inline]
+    #[must_use]
+    pub fn intersect(&self, ray: &ShearedRay, t_max: f32) -> Option<TriangleHit> {
+        let [a, b, c] = self.0.map(|vertex| vertex - ray.origin);
+        let (ax, ay) = (a[ray.axis_x] - ray.shear_x * a[ray.axis_z], a[ray.axis_y] - ray.shear_y * a[ray.axis_z]);
+        let (bx, by) = (b[ray.axis_x] - ray.shear_x * b[ray.axis_z], b[ray.axis_y] - ray.shear_y * b[ray.axis_z]);
+        let (cx, cy) = (c[ray.axis_x] - ray.shear_x * c[ray.axis_z], c[ray.axis_y] - ray.shear_y * c[ray.axis_z]);
+        let mut u = cx * by - cy * bx;
+        let mut v = ax * cy - ay * cx;
+        let mut w = bx * ay - by * ax;
+        if u == 0.0 || v == 0.0 || w == 0.0 {
+            let (ax, ay, bx, by, cx, cy) = (
+                f64::from(ax),
+                f64::from(ay),
+                f64::from(bx),
+                f64::from(by),
+                f64::from(cx),
+                f64::from(cy),
+            );
+            u = (cx * by - cy * bx) as f32;
+            v = (ax * cy - ay * cx) as f32;
+            w = (bx * ay - by * ax) as f32;
+        }
+        if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
+            return None;
+        }
+        let determinant = u + v + w;
+        if determinant == 0.0 {
+            return None;
+        }
+        let az = ray.shear_z * a[ray.axis_z];
+        let bz = ray.shear_z * b[ray.axis_z];
+        let cz = ray.shear_z * c[ray.axis_z];
+        let scaled_t = u * az + v * bz + w * cz;
+        let t = scaled_t / determinant;
+        if !(t > 0.0 && t < t_max) {
+            return None;
+        }
+        let inverse = 1.0 / determinant;
+        Some(TriangleHit { t, barycentric: Vec3::new(u * inverse, v * inverse, w * inverse) })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square() -> [TriangleVertices; 2] {
+        let corners = [
+            Vec3A::new(-1.0, -1.0, 0.0),
+            Vec3A::new(1.0, -1.0, 0.0),
+            Vec3A::new(1.0, 1.0, 0.0),
+            Vec3A::new(-1.0, 1.0, 0.0),
+        ];
+        [
+            TriangleVertices([corners[0], corners[1], corners[2]]),
+            TriangleVertices([corners[0], corners[2], corners[3]]),
+        ]
+    }
+
+    #[test]
+    fn hits_report_distance_and_barycentrics_that_rebuild_the_point() {
+        let [first, _] = square();
+        let origin = Vec3::new(0.5, -0.25, 2.0);
+        let direction = Vec3::new(0.0, 0.0, -1.0);
+        let hit = first.intersect(&ShearedRay::new(origin, direction), f32::INFINITY).expect("hit");
+        assert!((hit.t - 2.0).abs() < 1e-6);
+        let point = Vec3::from(first.0[0]) * hit.barycentric.x
+            + Vec3::from(first.0[1]) * hit.barycentric.y
+            + Vec3::from(first.0[2]) * hit.barycentric.z;
+        assert!((point - (origin + direction * hit.t)).length() < 1e-6);
+        // From behind, too: triangles are two-sided for intersection.
+        let behind = first.intersect(&ShearedRay::new(Vec3::new(0.5, -0.25, -2.0), Vec3::Z), 10.0);
+        assert!(behind.is_some());
+        // Beyond t_max there is no hit.
+        assert!(first.intersect(&ShearedRay::new(origin, direction), 1.5).is_none());
+    }
+
+    #[test]
+    fn rays_through_the_shared_diagonal_never_slip_through() {
+        let triangles = square();
+        let mut misses = 0;
+        for i in 0..20_000 {
+            // Points exactly on the diagonal x = y, from many origins and slants.
+            let s = -0.999 + 1.998 * (i as f32 / 20_000.0);
+            let target = Vec3::new(s, s, 0.0);
+            let origin = Vec3::new(0.37 * (i as f32).sin(), 0.61 * (i as f32 * 1.3).cos(), 1.0 + (i % 7) as f32);
+            let ray = ShearedRay::new(origin, target - origin);
+            if triangles.iter().all(|triangle| triangle.intersect(&ray, f32::INFINITY).is_none()) {
+                misses += 1;
+            }
+        }
+        assert_eq!(misses, 0);
+    }
+}
