@@ -1,0 +1,131 @@
+//! The `pathlab` binary end to end: outputs, statistics, and clear errors for bad input, with no
+//! partial file left over a good one.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn pathlab(arguments: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pathlab")).args(arguments).output().expect("pathlab runs")
+}
+
+fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn cornell() -> String {
+    workspace().join("assets/scenes/cornell-box.toml").display().to_string()
+}
+
+fn folder(name: &str) -> PathBuf {
+    let folder = std::env::temp_dir().join(format!("pathlab-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&folder);
+    std::fs::create_dir_all(&folder).expect("temporary folder");
+    folder
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+#[test]
+fn render_writes_images_and_statistics() {
+    let dir = folder("render");
+    let png = dir.join("box.png");
+    let exr = dir.join("box.exr");
+    let variance = dir.join("variance.exr");
+    let stats = dir.join("stats.json");
+    let output = pathlab(&[
+        "render", &cornell(), "--spp", "2", "--width", "32", "--height", "24", "--out", png.to_str().expect("utf-8"),
+        "--stats-json", stats.to_str().expect("utf-8"),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let decoded = image::open(&png).expect("PNG decodes");
+    assert_eq!((decoded.width(), decoded.height()), (32, 24));
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&stats).expect("stats written")).expect("JSON");
+    for key in ["spp", "render_seconds", "samples_per_second", "nonfinite", "estimated_rmse", "scene_summary"] {
+        assert!(json.get(key).is_some(), "stats JSON lacks {key}: {json}");
+    }
+    assert_eq!(json["spp"], 2);
+    assert_eq!(json["nonfinite"], 0);
+    assert_eq!(json["scene_summary"]["triangles"], 36);
+    assert_eq!(json["scene_summary"]["emitters"], 2);
+    assert!(json["estimated_rmse"].as_f64().expect("number") > 0.0);
+
+    let output = pathlab(&[
+        "render", &cornell(), "--spp", "2", "--width", "16", "--height", "16", "--direct", "light", "--out",
+        exr.to_str().expect("utf-8"), "--variance-out", variance.to_str().expect("utf-8"),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    for file in [&exr, &variance] {
+        let image = exr::prelude::read_first_rgba_layer_from_file(
+            file,
+            |resolution, _| vec![0.0f32; resolution.width() * resolution.height()],
+            |pixels, position, (red, _, _, _): (f32, f32, f32, f32)| pixels[position.y() * 16 + position.x()] = red,
+        )
+        .expect("EXR decodes");
+        let pixels = image.layer_data.channel_data.pixels;
+        assert!(pixels.iter().all(|value| value.is_finite() && *value >= 0.0));
+        assert!(pixels.iter().any(|value| *value > 0.0), "not a black image");
+    }
+}
+
+#[test]
+fn bad_input_gets_a_clear_error_and_leaves_a_good_file_alone() {
+    let dir = folder("errors");
+    let out = dir.join("keep.png");
+    std::fs::write(&out, b"a good image from before").expect("write");
+    std::fs::write(dir.join("broken.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 nan\nf 1 2 3\n").expect("write");
+    std::fs::write(dir.join("flat.obj"), "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n").expect("write");
+    std::fs::write(dir.join("bad.toml"), "obj = \"flat.obj\"\n[camera]\neye = [0, 0]\n").expect("write");
+    let broken = dir.join("broken.obj").display().to_string();
+    let flat = dir.join("flat.obj").display().to_string();
+    let bad_toml = dir.join("bad.toml").display().to_string();
+    let missing = dir.join("missing.obj").display().to_string();
+    let out_text = out.display().to_string();
+    let cornell = cornell();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec![&broken], "broken.obj:3: vertex coordinate `nan` is not finite"),
+        (vec![&flat], "flat.obj:4: degenerate triangle"),
+        (vec![&bad_toml], "bad.toml:3:"),
+        (vec![&missing], "missing.obj: cannot read"),
+        (vec![&cornell, "--spp", "0"], "--spp must be at least 1"),
+        (vec![&cornell, "--beta", "NaN"], "beta must be a number"),
+        (vec![&cornell, "--fov-y", "0"], "field of view"),
+        (vec![&cornell, "--width", "0"], "image size"),
+        (vec![&cornell, "--rr-prob", "2"], "survival probability"),
+        (vec![&cornell, "--max-depth", "-5"], "--max-depth"),
+        (vec![&cornell, "--max-depth", "0", "--rr", "off"], "never ends a path"),
+        (vec![&cornell, "--eye", "0,1,nan"], "not finite"),
+        (vec![&cornell, "--eye", "0,1,0", "--target", "0,1,0"], "eye and target"),
+    ];
+    for (mut arguments, expected) in cases {
+        let mut full = vec!["render"];
+        if !arguments.contains(&"--spp") {
+            full.extend(["--spp", "1"]);
+        }
+        full.append(&mut arguments);
+        full.extend(["--out", &out_text]);
+        let output = pathlab(&full);
+        let message = stderr(&output);
+        assert!(!output.status.success(), "{full:?} should fail");
+        assert!(message.contains(expected), "{full:?}: {message:?} should contain {expected:?}");
+        assert!(!message.contains("panicked"), "{full:?} panicked: {message}");
+        assert_eq!(std::fs::read(&out).expect("still there"), b"a good image from before", "{full:?} touched the output");
+    }
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .expect("list")
+        .filter_map(Result::ok)
+        .filter(|entry| entry.file_name().to_string_lossy().contains("partial"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left behind");
+}
+
+#[test]
+fn help_explains_the_strategies() {
+    let output = pathlab(&["render", "--help"]);
+    let help = String::from_utf8_lossy(&output.stdout);
+    assert!(output.status.success());
+    for word in ["--direct", "light", "brdf", "mis", "--indirect", "cosine", "uniform", "--heuristic", "maximum", "cutoff", "--light-pick", "--rr"] {
+        assert!(help.contains(word), "render --help lacks {word}");
+    }
+}
