@@ -11,6 +11,7 @@ use pathlab_render::film::Film;
 use pathlab_render::render::RenderJob;
 use pathlab_render::scene::Scene;
 use pathlab_render::settings::RenderSettings;
+use pathlab_render::stats;
 
 /// A fresh folder under the system's temporary directory.
 pub fn temporary_folder(name: &str) -> PathBuf {
@@ -81,29 +82,5 @@ pub fn region_mean(film: &Film, pixels: impl Iterator<Item = (u32, u32)>, channe
 /// Two-sided z threshold for `tests` simultaneous tests at family-wise level `alpha`
 /// (Sidak correction).
 pub fn sidak_z(alpha: f64, tests: usize) -> f64 {
-    let per_test = 1.0 - (1.0 - alpha).powf(1.0 / tests as f64);
-    normal_quantile(1.0 - per_test / 2.0)
-}
-
-/// The standard normal quantile (Acklam's rational approximation, relative error < 1.2e-9,
-/// refined by one Halley step).
-pub fn normal_quantile(p: f64) -> f64 {
-    const A: [f64; 6] = [-3.969683028665376e1, 2.209460984245205e2, -2.759285104469687e2, 1.383577518672690e2, -3.066479806614716e1, 2.506628277459239];
-    const B: [f64; 5] = [-5.447609879822406e1, 1.615858368580409e2, -1.556989798598866e2, 6.680131188771972e1, -1.328068155288572e1];
-    const C: [f64; 6] = [-7.784894002430293e-3, -3.223964580411365e-1, -2.400758277161838, -2.549732539343734, 4.374664141464968, 2.938163982698783];
-    const D: [f64; 4] = [7.784695709041462e-3, 3.224671290700398e-1, 2.445134137142996, 3.754408661907416];
-    let low = 0.02425;
-    let x = if p < low {
-        let q = (-2.0 * p.ln()).sqrt();
-        (((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5]) / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
-    } else if p <= 1.0 - low {
-        let q = p - 0.5;
-        let r = q * q;
-        (((((A[0] * r + A[1]) * r + A[2]) * r + A[3]) * r + A[4]) * r + A[5]) * q
-            / (((((B[0] * r + B[1]) * r + B[2]) * r + B[3]) * r + B[4]) * r + 1.0)
-    } else {
-        let q = (-2.0 * (1.0 - p).ln()).sqrt();
-        -(((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5]) / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
-    };
-    x
+    stats::z_threshold(stats::sidak_alpha(alpha, tests))
 }

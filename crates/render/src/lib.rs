@@ -24,6 +24,7 @@ pub mod sampling;
 pub mod scene;
 pub mod scene_file;
 pub mod settings;
+pub mod stats;
 pub mod strategy;
 pub mod tonemap;
 pub mod triangle;
