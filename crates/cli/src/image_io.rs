@@ -70,3 +70,19 @@ fn write_png(path: &Path, width: u32, height: u32, pixels: &[[f32; 3]], exposure
     let image = image::RgbImage::from_raw(width, height, bytes).context("image buffer has the wrong size")?;
     image.save_with_format(path, image::ImageFormat::Png).map_err(|error| anyhow::anyhow!("{error}"))
 }
+
+/// Reads a linear RGB EXR (for references): width, height and pixels, row-major from the top.
+pub fn read_exr(path: &Path) -> Result<(u32, u32, Vec<[f32; 3]>)> {
+    use exr::prelude::read_first_rgba_layer_from_file;
+    let image = read_first_rgba_layer_from_file(
+        path,
+        |resolution, _| (resolution.width(), vec![[0.0f32; 3]; resolution.width() * resolution.height()]),
+        |(width, pixels): &mut (usize, Vec<[f32; 3]>), position, (red, green, blue, _alpha): (f32, f32, f32, f32)| {
+            pixels[position.y() * *width + position.x()] = [red, green, blue];
+        },
+    )
+    .map_err(|error| anyhow::anyhow!("{}: cannot read EXR: {error}", path.display()))?;
+    let size = image.layer_data.size;
+    let (_, pixels) = image.layer_data.channel_data.pixels;
+    Ok((size.width() as u32, size.height() as u32, pixels))
+}

@@ -3,7 +3,9 @@
 mod args;
 mod bench;
 mod image_io;
+mod plot;
 mod render;
+mod report;
 
 use clap::{Parser, Subcommand};
 
@@ -20,6 +22,8 @@ struct Cli {
 enum Command {
     /// Render a scene to EXR or PNG, with the film's variance and statistics.
     Render(render::RenderArgs),
+    /// Error against run time for several estimators, against a reference, as CSV, Markdown and a plot.
+    Report(report::ReportArgs),
     /// Measure samples and rays per second on a scene.
     Bench(bench::BenchArgs),
 }
@@ -28,6 +32,7 @@ fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let outcome = match &cli.command {
         Command::Render(args) => render::run(args),
+        Command::Report(args) => report::run(args),
         Command::Bench(args) => bench::run(args),
     };
     match outcome {

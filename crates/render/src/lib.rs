@@ -15,6 +15,7 @@ pub mod heuristic;
 pub mod integrator;
 pub mod light;
 pub mod material;
+pub mod metrics;
 pub mod mtl;
 pub mod obj;
 pub mod offset;
