@@ -165,7 +165,7 @@ pub fn run(args: &ReportArgs) -> Result<()> {
                 (read_exr(&cached)?.2, own_rmse)
             } else {
                 eprintln!("rendering the reference: {} spp of {}", args.reference_spp, reference_settings.label());
-                let job = RenderJob { scene, camera, settings: reference_settings, seed: seed ^ 0x5EED_0F_2EF_E2E7CE };
+                let job = RenderJob { scene, camera, settings: reference_settings, seed: seed ^ 0x05EE_D0F2_EFE2_E7CE };
                 let mut film = Film::new(width, height);
                 let bar = progress_bar(u64::from(args.reference_spp), "reference");
                 for _ in 0..args.reference_spp {
