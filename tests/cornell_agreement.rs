@@ -19,7 +19,8 @@ const SIZE: u32 = 32;
 const BLOCKS: u32 = 4;
 
 fn cornell_box() -> LoadedScene {
-    load_scene(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/cornell-box.toml")).expect("bundled scene loads")
+    load_scene(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/cornell-box.toml"))
+        .expect("bundled scene loads")
 }
 
 fn block_statistics(film: &Film) -> Vec<(f64, f64)> {
@@ -39,14 +40,17 @@ fn block_statistics(film: &Film) -> Vec<(f64, f64)> {
 #[test]
 fn every_strategy_combination_agrees_on_the_cornell_box() {
     let loaded = cornell_box();
-    let render = |settings: RenderSettings, spp: u32| common::render(&loaded.scene, &loaded.camera, (SIZE, SIZE), settings, spp, 5);
+    let render = |settings: RenderSettings, spp: u32| {
+        common::render(&loaded.scene, &loaded.camera, (SIZE, SIZE), settings, spp, 5)
+    };
     let reference_settings = RenderSettings::default();
     let reference = block_statistics(&render(reference_settings, 256));
 
     let mut configurations = Vec::new();
     for direct in DirectStrategy::ALL {
         for indirect in IndirectStrategy::ALL {
-            let heuristics: &[Heuristic] = if direct == DirectStrategy::Mis { &Heuristic::ALL } else { &[Heuristic::Power] };
+            let heuristics: &[Heuristic] =
+                if direct == DirectStrategy::Mis { &Heuristic::ALL } else { &[Heuristic::Power] };
             for &heuristic in heuristics {
                 for light_pick in LightPick::ALL {
                     if light_pick == LightPick::Area && !direct.samples_lights() {
@@ -74,7 +78,11 @@ fn every_strategy_combination_agrees_on_the_cornell_box() {
             block_statistics(&film).into_iter().zip(&reference).enumerate()
         {
             let z = (mean - reference_mean) / (variance + reference_variance).sqrt();
-            assert!(z.abs() < threshold, "{}: block {index}: {mean} against {reference_mean}, z {z:.2}", settings.label());
+            assert!(
+                z.abs() < threshold,
+                "{}: block {index}: {mean} against {reference_mean}, z {z:.2}",
+                settings.label()
+            );
             sum_of_squares += z * z;
         }
     }

@@ -48,10 +48,17 @@ fn scene() -> (Scene, CameraSpec) {
     let mut obj = common::quad(light_corners(), "light");
     let half = 8.0;
     obj += &common::quad(
-        [Vec3::new(-half, 0.0, -half), Vec3::new(-half, 0.0, half), Vec3::new(half, 0.0, half), Vec3::new(half, 0.0, -half)],
+        [
+            Vec3::new(-half, 0.0, -half),
+            Vec3::new(-half, 0.0, half),
+            Vec3::new(half, 0.0, half),
+            Vec3::new(half, 0.0, -half),
+        ],
         "plane",
     );
-    let mtl = format!("newmtl light\nKd 0 0 0\nKe {RADIANCE} {RADIANCE} {RADIANCE}\nnewmtl plane\nKd {ALBEDO} {ALBEDO} {ALBEDO}\n");
+    let mtl = format!(
+        "newmtl light\nKd 0 0 0\nKe {RADIANCE} {RADIANCE} {RADIANCE}\nnewmtl plane\nKd {ALBEDO} {ALBEDO} {ALBEDO}\n"
+    );
     let path = common::write_scene("direct-lighting", &obj, &mtl);
     let scene = Scene::from_mesh(load_obj(&path).expect("parses")).expect("builds");
     // Low enough that the emitter stays out of view, high enough to see the plane fall off.
@@ -127,10 +134,15 @@ fn direct_light_matches_lamberts_polygon_formula_for_every_strategy_and_heuristi
                 let count = block.len() as f64;
                 let expected_mean = block.iter().map(|&index| expected[index].unwrap_or(0.0)).sum::<f64>() / count;
                 let film_mean = block.iter().map(|&index| film.pixels()[index].mean()[0]).sum::<f64>() / count;
-                let variance =
-                    block.iter().map(|&index| film.pixels()[index].variance_of_mean()[0]).sum::<f64>() / (count * count);
+                let variance = block.iter().map(|&index| film.pixels()[index].variance_of_mean()[0]).sum::<f64>()
+                    / (count * count);
                 let z = (film_mean - expected_mean) / variance.sqrt();
-                assert!(z.abs() < threshold, "{}: block at {}: {film_mean} against {expected_mean}, z {z:.2}", settings.label(), block[0]);
+                assert!(
+                    z.abs() < threshold,
+                    "{}: block at {}: {film_mean} against {expected_mean}, z {z:.2}",
+                    settings.label(),
+                    block[0]
+                );
                 sum_of_squares += z * z;
             }
             // Mean n, standard deviation sqrt(2n): a bias shared by all blocks shows here first.

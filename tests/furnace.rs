@@ -38,7 +38,8 @@ fn configurations() -> Vec<RenderSettings> {
     let mut all = Vec::new();
     for direct in DirectStrategy::ALL {
         for indirect in IndirectStrategy::ALL {
-            let heuristics: &[Heuristic] = if direct == DirectStrategy::Mis { &Heuristic::ALL } else { &[Heuristic::Power] };
+            let heuristics: &[Heuristic] =
+                if direct == DirectStrategy::Mis { &Heuristic::ALL } else { &[Heuristic::Power] };
             for &heuristic in heuristics {
                 all.push(RenderSettings {
                     direct,

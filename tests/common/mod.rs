@@ -48,18 +48,40 @@ pub fn inward_box(min: Vec3, max: Vec3, material: &str) -> String {
     };
     let faces = [
         // Floor (normal +y), ceiling (-y), and the four walls, each counter-clockwise seen from inside.
-        [corner(false, false, false), corner(false, false, true), corner(true, false, true), corner(true, false, false)],
+        [
+            corner(false, false, false),
+            corner(false, false, true),
+            corner(true, false, true),
+            corner(true, false, false),
+        ],
         [corner(false, true, false), corner(true, true, false), corner(true, true, true), corner(false, true, true)],
-        [corner(false, false, false), corner(true, false, false), corner(true, true, false), corner(false, true, false)],
+        [
+            corner(false, false, false),
+            corner(true, false, false),
+            corner(true, true, false),
+            corner(false, true, false),
+        ],
         [corner(false, false, true), corner(false, true, true), corner(true, true, true), corner(true, false, true)],
-        [corner(false, false, false), corner(false, true, false), corner(false, true, true), corner(false, false, true)],
+        [
+            corner(false, false, false),
+            corner(false, true, false),
+            corner(false, true, true),
+            corner(false, false, true),
+        ],
         [corner(true, false, false), corner(true, false, true), corner(true, true, true), corner(true, true, false)],
     ];
     faces.iter().map(|face| quad(*face, material)).collect()
 }
 
 /// Renders `spp` samples per pixel of `scene` on the current rayon pool.
-pub fn render(scene: &Scene, camera: &CameraSpec, size: (u32, u32), settings: RenderSettings, spp: u32, seed: u64) -> Film {
+pub fn render(
+    scene: &Scene,
+    camera: &CameraSpec,
+    size: (u32, u32),
+    settings: RenderSettings,
+    spp: u32,
+    seed: u64,
+) -> Film {
     let camera = scene.camera(camera, size.0, size.1).expect("valid camera");
     let job = RenderJob { scene, camera, settings, seed };
     let mut film = Film::new(size.0, size.1);

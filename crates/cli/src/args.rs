@@ -148,13 +148,16 @@ impl EstimatorArgs {
         let max_depth = match self.max_depth.or(file.max_depth.map(i64::from)) {
             None | Some(0) | Some(-1) => 0,
             Some(depth) if depth > 0 && depth <= i64::from(u32::MAX) => depth as u32,
-            Some(depth) => bail!("--max-depth must be a positive number of segments, or 0 or -1 for unlimited; got {depth}"),
+            Some(depth) => {
+                bail!("--max-depth must be a positive number of segments, or 0 or -1 for unlimited; got {depth}")
+            }
         };
         let survival_probability = self.rr_prob.or(file.rr_prob);
-        let mode = self
-            .rr
-            .or(file.rr)
-            .unwrap_or(if survival_probability.is_some() { RouletteMode::Fixed } else { builtin.roulette.mode });
+        let mode = self.rr.or(file.rr).unwrap_or(if survival_probability.is_some() {
+            RouletteMode::Fixed
+        } else {
+            builtin.roulette.mode
+        });
         let settings = RenderSettings {
             direct: self.direct.or(file.direct).unwrap_or(builtin.direct),
             indirect: self.indirect.or(file.indirect).unwrap_or(builtin.indirect),

@@ -41,7 +41,8 @@ fn ensure_font() -> Result<()> {
                 .find_map(|path| std::fs::read(path).ok())
                 .ok_or_else(|| "no DejaVu Sans font found (Debian package fonts-dejavu-core)".to_string())?;
             let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-            plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).map_err(|_| "invalid font file".to_string())
+            plotters::style::register_font("sans-serif", FontStyle::Normal, bytes)
+                .map_err(|_| "invalid font file".to_string())
         })
         .clone()
         .map_err(|message| anyhow!(message))
@@ -50,7 +51,12 @@ fn ensure_font() -> Result<()> {
 /// Writes the chart as `<stem>.svg` and `<stem>.png` in `folder`.
 pub fn write_log_log_chart(folder: &Path, stem: &str, labels: Labels<'_>, series: &[Series]) -> Result<()> {
     ensure_font()?;
-    let points = || series.iter().flat_map(|curve| curve.points.iter()).filter(|(x, y)| *x > 0.0 && *y > 0.0 && x.is_finite() && y.is_finite());
+    let points = || {
+        series
+            .iter()
+            .flat_map(|curve| curve.points.iter())
+            .filter(|(x, y)| *x > 0.0 && *y > 0.0 && x.is_finite() && y.is_finite())
+    };
     let (mut x_min, mut x_max, mut y_min, mut y_max) = (f64::INFINITY, 0.0f64, f64::INFINITY, 0.0f64);
     for (x, y) in points() {
         x_min = x_min.min(*x);

@@ -79,7 +79,8 @@ struct ConfigResult {
 fn parse_config(spec: &str) -> Result<EstimatorArgs> {
     let mut words = Vec::new();
     for pair in spec.split(',').map(str::trim).filter(|pair| !pair.is_empty()) {
-        let (key, value) = pair.split_once('=').with_context(|| format!("--config `{spec}`: `{pair}` is not key=value"))?;
+        let (key, value) =
+            pair.split_once('=').with_context(|| format!("--config `{spec}`: `{pair}` is not key=value"))?;
         words.push(format!("--{}", key.trim().replace('_', "-")));
         words.push(value.trim().to_string());
     }
@@ -136,7 +137,10 @@ pub fn run(args: &ReportArgs) -> Result<()> {
         Some(path) => {
             let (reference_width, reference_height, pixels) = read_exr(path)?;
             if (reference_width, reference_height) != (width, height) {
-                bail!("{}: reference is {reference_width}x{reference_height}, the render is {width}x{height}", path.display());
+                bail!(
+                    "{}: reference is {reference_width}x{reference_height}, the render is {width}x{height}",
+                    path.display()
+                );
             }
             (pixels, None)
         }
@@ -249,26 +253,41 @@ fn progress_bar(length: u64, message: &str) -> ProgressBar {
         return ProgressBar::hidden();
     }
     let bar = ProgressBar::new(length);
-    bar.set_style(ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} {msg}").unwrap_or_else(|_| ProgressStyle::default_bar()));
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
     bar.set_message(message.to_string());
     bar
 }
 
-fn write_outputs(args: &ReportArgs, scene_path: &Path, results: &[ConfigResult], reference_rmse: Option<f64>, threads: usize) -> Result<()> {
+fn write_outputs(
+    args: &ReportArgs,
+    scene_path: &Path,
+    results: &[ConfigResult],
+    reference_rmse: Option<f64>,
+    threads: usize,
+) -> Result<()> {
     let mut csv = String::from("config,seconds,spp,rmse,relmse,estimated_rmse\n");
     for result in results {
         for checkpoint in &result.checkpoints {
             let _ = writeln!(
                 csv,
                 "\"{}\",{:.6},{},{:.6e},{:.6e},{:.6e}",
-                result.label, checkpoint.seconds, checkpoint.spp, checkpoint.rmse, checkpoint.relative_mse, checkpoint.estimated_rmse
+                result.label,
+                checkpoint.seconds,
+                checkpoint.spp,
+                checkpoint.rmse,
+                checkpoint.relative_mse,
+                checkpoint.estimated_rmse
             );
         }
     }
     write_text(&args.out_dir.join("report.csv"), &csv)?;
 
     let finals: Vec<&Checkpoint> = results.iter().filter_map(|result| result.checkpoints.last()).collect();
-    let target = args.target_rmse.unwrap_or_else(|| finals.iter().map(|checkpoint| checkpoint.rmse).fold(0.0, f64::max));
+    let target =
+        args.target_rmse.unwrap_or_else(|| finals.iter().map(|checkpoint| checkpoint.rmse).fold(0.0, f64::max));
     let mut markdown = format!(
         "# Error against run time: {}\n\n{} s per configuration, {} threads; RMSE against the reference; \
          estimated RMSE is the film's own figure (sqrt of the mean variance of the pixel means). \
@@ -286,7 +305,8 @@ fn write_outputs(args: &ReportArgs, scene_path: &Path, results: &[ConfigResult],
     );
     for result in results {
         let Some(last) = result.checkpoints.last() else { continue };
-        let curve: Vec<(f64, f64)> = result.checkpoints.iter().map(|checkpoint| (checkpoint.seconds, checkpoint.rmse)).collect();
+        let curve: Vec<(f64, f64)> =
+            result.checkpoints.iter().map(|checkpoint| (checkpoint.seconds, checkpoint.rmse)).collect();
         let slope = log_log_slope(&curve).map_or("-".into(), |slope| format!("{slope:.2}"));
         let reach = time_to_reach(&curve, target).map_or("not reached".into(), |seconds| format!("{seconds:.3} s"));
         let _ = writeln!(
@@ -298,7 +318,8 @@ fn write_outputs(args: &ReportArgs, scene_path: &Path, results: &[ConfigResult],
             last.rmse,
             last.relative_mse,
             last.estimated_rmse,
-            last.estimated_rmse / (last.rmse.powi(2) - reference_rmse.unwrap_or(0.0).powi(2)).max(f64::MIN_POSITIVE).sqrt(),
+            last.estimated_rmse
+                / (last.rmse.powi(2) - reference_rmse.unwrap_or(0.0).powi(2)).max(f64::MIN_POSITIVE).sqrt(),
             1.0 / (last.rmse * last.rmse * last.seconds),
             slope,
             reach,

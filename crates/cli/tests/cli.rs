@@ -35,13 +35,24 @@ fn render_writes_images_and_statistics() {
     let variance = dir.join("variance.exr");
     let stats = dir.join("stats.json");
     let output = pathlab(&[
-        "render", &cornell(), "--spp", "2", "--width", "32", "--height", "24", "--out", png.to_str().expect("utf-8"),
-        "--stats-json", stats.to_str().expect("utf-8"),
+        "render",
+        &cornell(),
+        "--spp",
+        "2",
+        "--width",
+        "32",
+        "--height",
+        "24",
+        "--out",
+        png.to_str().expect("utf-8"),
+        "--stats-json",
+        stats.to_str().expect("utf-8"),
     ]);
     assert!(output.status.success(), "{}", stderr(&output));
     let decoded = image::open(&png).expect("PNG decodes");
     assert_eq!((decoded.width(), decoded.height()), (32, 24));
-    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&stats).expect("stats written")).expect("JSON");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&stats).expect("stats written")).expect("JSON");
     for key in ["spp", "render_seconds", "samples_per_second", "nonfinite", "estimated_rmse", "scene_summary"] {
         assert!(json.get(key).is_some(), "stats JSON lacks {key}: {json}");
     }
@@ -52,8 +63,20 @@ fn render_writes_images_and_statistics() {
     assert!(json["estimated_rmse"].as_f64().expect("number") > 0.0);
 
     let output = pathlab(&[
-        "render", &cornell(), "--spp", "2", "--width", "16", "--height", "16", "--direct", "light", "--out",
-        exr.to_str().expect("utf-8"), "--variance-out", variance.to_str().expect("utf-8"),
+        "render",
+        &cornell(),
+        "--spp",
+        "2",
+        "--width",
+        "16",
+        "--height",
+        "16",
+        "--direct",
+        "light",
+        "--out",
+        exr.to_str().expect("utf-8"),
+        "--variance-out",
+        variance.to_str().expect("utf-8"),
     ]);
     assert!(output.status.success(), "{}", stderr(&output));
     for file in [&exr, &variance] {
@@ -110,7 +133,11 @@ fn bad_input_gets_a_clear_error_and_leaves_a_good_file_alone() {
         assert!(!output.status.success(), "{full:?} should fail");
         assert!(message.contains(expected), "{full:?}: {message:?} should contain {expected:?}");
         assert!(!message.contains("panicked"), "{full:?} panicked: {message}");
-        assert_eq!(std::fs::read(&out).expect("still there"), b"a good image from before", "{full:?} touched the output");
+        assert_eq!(
+            std::fs::read(&out).expect("still there"),
+            b"a good image from before",
+            "{full:?} touched the output"
+        );
     }
     let leftovers: Vec<_> = std::fs::read_dir(&dir)
         .expect("list")
@@ -125,7 +152,20 @@ fn help_explains_the_strategies() {
     let output = pathlab(&["render", "--help"]);
     let help = String::from_utf8_lossy(&output.stdout);
     assert!(output.status.success());
-    for word in ["--direct", "light", "brdf", "mis", "--indirect", "cosine", "uniform", "--heuristic", "maximum", "cutoff", "--light-pick", "--rr"] {
+    for word in [
+        "--direct",
+        "light",
+        "brdf",
+        "mis",
+        "--indirect",
+        "cosine",
+        "uniform",
+        "--heuristic",
+        "maximum",
+        "cutoff",
+        "--light-pick",
+        "--rr",
+    ] {
         assert!(help.contains(word), "render --help lacks {word}");
     }
 }

@@ -35,14 +35,24 @@ fn main() -> std::io::Result<()> {
     obj += "o floor\n";
     add_quad(
         &mut obj,
-        [Vec3::new(-10.0, -4.1, -2.0), Vec3::new(-10.0, -4.1, 10.0), Vec3::new(10.0, -4.1, 10.0), Vec3::new(10.0, -4.1, -2.0)],
+        [
+            Vec3::new(-10.0, -4.1, -2.0),
+            Vec3::new(-10.0, -4.1, 10.0),
+            Vec3::new(10.0, -4.1, 10.0),
+            Vec3::new(10.0, -4.1, -2.0),
+        ],
         "dark_diffuse",
         &mut vertex_count,
     );
     obj += "o back_wall\n";
     add_quad(
         &mut obj,
-        [Vec3::new(-10.0, -4.1, -2.0), Vec3::new(10.0, -4.1, -2.0), Vec3::new(10.0, 10.0, -2.0), Vec3::new(-10.0, 10.0, -2.0)],
+        [
+            Vec3::new(-10.0, -4.1, -2.0),
+            Vec3::new(10.0, -4.1, -2.0),
+            Vec3::new(10.0, 10.0, -2.0),
+            Vec3::new(-10.0, 10.0, -2.0),
+        ],
         "dark_diffuse",
         &mut vertex_count,
     );
@@ -50,7 +60,12 @@ fn main() -> std::io::Result<()> {
     // Plates: centred at x = 0, each with the normal that mirrors the centre of the light row
     // into the camera (the half vector), 8 wide along x and 1 deep.
     let light_row_center = Vec3::new(0.0, 0.0, 0.0);
-    let plates = [(Vec3::new(0.0, -2.7, 0.6), 80_000.0), (Vec3::new(0.0, -3.1, 1.9), 5_000.0), (Vec3::new(0.0, -3.4, 3.2), 800.0), (Vec3::new(0.0, -3.6, 4.5), 200.0)];
+    let plates = [
+        (Vec3::new(0.0, -2.7, 0.6), 80_000.0),
+        (Vec3::new(0.0, -3.1, 1.9), 5_000.0),
+        (Vec3::new(0.0, -3.4, 3.2), 800.0),
+        (Vec3::new(0.0, -3.6, 4.5), 200.0),
+    ];
     for (index, (center, exponent)) in plates.iter().enumerate() {
         let normal = ((EYE - *center).normalize() + (light_row_center - *center).normalize()).normalize();
         let along = Vec3::X * 4.0;
@@ -59,7 +74,8 @@ fn main() -> std::io::Result<()> {
         let _ = write!(mtl, "newmtl {name}\nKd 0.05 0.05 0.05\nKs 0.6 0.6 0.6\nNs {exponent}\n");
         let _ = writeln!(obj, "o {name}");
         // Counter-clockwise seen from the side the normal points to.
-        let corners = [center - along - across, center + along - across, center + along + across, center - along + across];
+        let corners =
+            [center - along - across, center + along - across, center + along + across, center - along + across];
         let winding = (corners[1] - corners[0]).cross(corners[2] - corners[0]).dot(normal);
         let corners = if winding > 0.0 { corners } else { [corners[0], corners[3], corners[2], corners[1]] };
         add_quad(&mut obj, corners, &name, &mut vertex_count);
@@ -91,16 +107,43 @@ fn main() -> std::io::Result<()> {
 fn icosphere(levels: u32) -> (Vec<Vec3>, Vec<[usize; 3]>) {
     let golden = (1.0 + 5.0f32.sqrt()) / 2.0;
     let mut positions: Vec<Vec3> = [
-        (-1.0, golden, 0.0), (1.0, golden, 0.0), (-1.0, -golden, 0.0), (1.0, -golden, 0.0),
-        (0.0, -1.0, golden), (0.0, 1.0, golden), (0.0, -1.0, -golden), (0.0, 1.0, -golden),
-        (golden, 0.0, -1.0), (golden, 0.0, 1.0), (-golden, 0.0, -1.0), (-golden, 0.0, 1.0),
+        (-1.0, golden, 0.0),
+        (1.0, golden, 0.0),
+        (-1.0, -golden, 0.0),
+        (1.0, -golden, 0.0),
+        (0.0, -1.0, golden),
+        (0.0, 1.0, golden),
+        (0.0, -1.0, -golden),
+        (0.0, 1.0, -golden),
+        (golden, 0.0, -1.0),
+        (golden, 0.0, 1.0),
+        (-golden, 0.0, -1.0),
+        (-golden, 0.0, 1.0),
     ]
     .iter()
     .map(|&(x, y, z)| Vec3::new(x, y, z).normalize())
     .collect();
     let mut faces: Vec<[usize; 3]> = vec![
-        [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6], [7, 1, 8],
-        [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1],
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
     ];
     for _ in 0..levels {
         let mut midpoints = std::collections::HashMap::new();

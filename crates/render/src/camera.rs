@@ -44,7 +44,10 @@ impl CameraSpec {
             return Err(Error::Setting("camera values must be finite numbers".into()));
         }
         if !(self.fov_y_degrees > 0.0 && self.fov_y_degrees < 180.0) {
-            return Err(Error::Setting(format!("vertical field of view must be in (0, 180) degrees, got {}", self.fov_y_degrees)));
+            return Err(Error::Setting(format!(
+                "vertical field of view must be in (0, 180) degrees, got {}",
+                self.fov_y_degrees
+            )));
         }
         let view = Vec3::from(self.target) - Vec3::from(self.eye);
         if !(view.length() > 0.0) {
@@ -127,7 +130,8 @@ mod tests {
 
     #[test]
     fn bad_cameras_are_rejected_with_reasons() {
-        let good = CameraSpec { eye: [0.0, 1.0, 3.4], target: [0.0, 1.0, 0.0], up: [0.0, 1.0, 0.0], fov_y_degrees: 40.0 };
+        let good =
+            CameraSpec { eye: [0.0, 1.0, 3.4], target: [0.0, 1.0, 0.0], up: [0.0, 1.0, 0.0], fov_y_degrees: 40.0 };
         assert!(good.validate().is_ok());
         assert!(CameraSpec { fov_y_degrees: 180.0, ..good }.validate().is_err());
         assert!(CameraSpec { target: good.eye, ..good }.validate().is_err());

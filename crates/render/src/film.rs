@@ -84,7 +84,12 @@ impl Film {
     /// An empty film of `width` x `height` pixels.
     #[must_use]
     pub fn new(width: u32, height: u32) -> Self {
-        Self { width, height, pixels: vec![PixelStats::default(); width as usize * height as usize], samples_per_pixel: 0 }
+        Self {
+            width,
+            height,
+            pixels: vec![PixelStats::default(); width as usize * height as usize],
+            samples_per_pixel: 0,
+        }
     }
 
     /// Width in pixels.

@@ -56,7 +56,9 @@ mod tests {
         ];
         for normal in normals {
             let frame = Frame::from_normal(normal);
-            for (axis, other) in [(frame.tangent, frame.bitangent), (frame.bitangent, frame.normal), (frame.tangent, frame.normal)] {
+            for (axis, other) in
+                [(frame.tangent, frame.bitangent), (frame.bitangent, frame.normal), (frame.tangent, frame.normal)]
+            {
                 assert!(axis.dot(other).abs() < 1e-6);
                 assert!((axis.length() - 1.0).abs() < 1e-6);
             }

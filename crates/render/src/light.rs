@@ -71,10 +71,8 @@ impl Lights {
             emitter_of_triangle[emitter.triangle as usize] = index as u32;
         }
         let areas: Vec<f64> = emitters.iter().map(|emitter| f64::from(emitter.area)).collect();
-        let powers: Vec<f64> = emitters
-            .iter()
-            .map(|emitter| f64::from(emitter.area) * f64::from(luminance(emitter.radiance)))
-            .collect();
+        let powers: Vec<f64> =
+            emitters.iter().map(|emitter| f64::from(emitter.area) * f64::from(luminance(emitter.radiance))).collect();
         Self {
             by_area: Distribution1d::new(&areas),
             // A light whose luminance is zero (pure blue, say) still emits: fall back to area.

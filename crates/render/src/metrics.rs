@@ -21,7 +21,9 @@ fn mean_over_channels(image: &[[f32; 3]], reference: &[[f32; 3]], error: impl Fn
     let total: f64 = image
         .iter()
         .zip(reference)
-        .map(|(pixel, truth)| (0..3).map(|channel| error(f64::from(pixel[channel]), f64::from(truth[channel]))).sum::<f64>())
+        .map(|(pixel, truth)| {
+            (0..3).map(|channel| error(f64::from(pixel[channel]), f64::from(truth[channel]))).sum::<f64>()
+        })
         .sum();
     total / (3.0 * image.len() as f64)
 }

@@ -104,7 +104,11 @@ pub fn parse_mtl(text: &str, path: &Path) -> Result<MtlLibrary> {
             _ => {
                 let value = parse_single(&arguments, path, line_number, keyword)?;
                 if value.fract() != 0.0 || !(0.0..=10.0).contains(&value) {
-                    return Err(Error::parse(path, line_number, format!("illum must be a whole number from 0 to 10, got {value}")));
+                    return Err(Error::parse(
+                        path,
+                        line_number,
+                        format!("illum must be a whole number from 0 to 10, got {value}"),
+                    ));
                 }
                 entry.illum = value as u32;
             }
@@ -159,9 +163,8 @@ fn parse_single(arguments: &[&str], path: &Path, line: usize, keyword: &str) -> 
 }
 
 fn parse_finite(word: &str, path: &Path, line: usize, keyword: &str) -> Result<f32> {
-    let value: f32 = word
-        .parse()
-        .map_err(|_| Error::parse(path, line, format!("`{keyword}`: `{word}` is not a number")))?;
+    let value: f32 =
+        word.parse().map_err(|_| Error::parse(path, line, format!("`{keyword}`: `{word}` is not a number")))?;
     if !value.is_finite() {
         return Err(Error::parse(path, line, format!("`{keyword}`: `{word}` is not finite")));
     }
@@ -173,10 +176,7 @@ fn parse_color(arguments: &[&str], path: &Path, line: usize, keyword: &str, max:
     if arguments.first().is_some_and(|word| word.starts_with("spectral") || word.starts_with("xyz")) {
         return Err(Error::parse(path, line, format!("`{keyword}`: only RGB colours are supported")));
     }
-    let values = arguments
-        .iter()
-        .map(|word| parse_finite(word, path, line, keyword))
-        .collect::<Result<Vec<f32>>>()?;
+    let values = arguments.iter().map(|word| parse_finite(word, path, line, keyword)).collect::<Result<Vec<f32>>>()?;
     let color = match values.as_slice() {
         [grey] => Rgb::splat(*grey),
         [red, green, blue] => Rgb::new(*red, *green, *blue),
@@ -216,7 +216,8 @@ mod tests {
 
     #[test]
     fn phong_energy_is_conserved_with_a_warning() {
-        let library = parse_mtl("newmtl glossy\nKd 0.8 0.2 0.2\nKs 0.5 0.5 0.5\nNs 100\n", Path::new("x.mtl")).expect("parses");
+        let library =
+            parse_mtl("newmtl glossy\nKd 0.8 0.2 0.2\nKs 0.5 0.5 0.5\nNs 100\n", Path::new("x.mtl")).expect("parses");
         let resolved = library.entries[0].resolve();
         let Material::Phong(phong) = resolved.material else { panic!("expected Phong") };
         assert!(((phong.diffuse + phong.specular).x - 1.0).abs() < 1e-6);

@@ -111,11 +111,9 @@ pub fn parse_obj(text: &str, path: &Path) -> Result<ObjMesh> {
 
 fn find_material(materials: &[MtlEntry], name: &str, path: &Path, line: usize) -> Result<u32> {
     // The last definition wins, as in most OBJ readers.
-    materials
-        .iter()
-        .rposition(|entry| entry.name == name)
-        .map(|index| index as u32)
-        .ok_or_else(|| Error::parse(path, line, format!("usemtl `{name}`: no such material in the loaded mtllib files")))
+    materials.iter().rposition(|entry| entry.name == name).map(|index| index as u32).ok_or_else(|| {
+        Error::parse(path, line, format!("usemtl `{name}`: no such material in the loaded mtllib files"))
+    })
 }
 
 fn parse_position(arguments: &[&str], path: &Path, line: usize) -> Result<Vec3> {
@@ -136,13 +134,7 @@ fn parse_position(arguments: &[&str], path: &Path, line: usize) -> Result<Vec3> 
     Ok(Vec3::from_array(coordinates))
 }
 
-fn parse_face(
-    arguments: &[&str],
-    mesh: &mut ObjMesh,
-    material: Option<u32>,
-    path: &Path,
-    line: usize,
-) -> Result<()> {
+fn parse_face(arguments: &[&str], mesh: &mut ObjMesh, material: Option<u32>, path: &Path, line: usize) -> Result<()> {
     if arguments.len() < 3 {
         return Err(Error::parse(path, line, format!("a face needs at least 3 vertices, got {}", arguments.len())));
     }
@@ -173,7 +165,12 @@ fn parse_face(
             return Err(Error::parse(
                 path,
                 line,
-                format!("degenerate triangle (zero area): vertices {:?}, {:?}, {:?}", a.to_array(), b.to_array(), c.to_array()),
+                format!(
+                    "degenerate triangle (zero area): vertices {:?}, {:?}, {:?}",
+                    a.to_array(),
+                    b.to_array(),
+                    c.to_array()
+                ),
             ));
         }
         mesh.triangles.push(ObjTriangle { vertices, material, line });

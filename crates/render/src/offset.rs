@@ -18,7 +18,8 @@ pub const fn gamma(operations: i32) -> f32 {
 /// The point at barycentrics `barycentric` on a triangle, and its absolute error bound per axis.
 #[must_use]
 pub fn interpolate_with_error(vertices: &[Vec3; 3], barycentric: Vec3) -> (Vec3, Vec3) {
-    let [first, second, third] = [vertices[0] * barycentric.x, vertices[1] * barycentric.y, vertices[2] * barycentric.z];
+    let [first, second, third] =
+        [vertices[0] * barycentric.x, vertices[1] * barycentric.y, vertices[2] * barycentric.z];
     let point = first + second + third;
     let error = (first.abs() + second.abs() + third.abs()) * gamma(7);
     (point, error)
@@ -70,7 +71,8 @@ mod tests {
     #[test]
     fn offset_origins_lie_strictly_on_the_chosen_side_at_every_scale() {
         for scale in [1e-6f32, 1.0, 1e6] {
-            let vertices = [Vec3::new(1.0, 2.0, 3.0) * scale, Vec3::new(4.0, 2.5, 3.0) * scale, Vec3::new(1.5, 6.0, 3.0) * scale];
+            let vertices =
+                [Vec3::new(1.0, 2.0, 3.0) * scale, Vec3::new(4.0, 2.5, 3.0) * scale, Vec3::new(1.5, 6.0, 3.0) * scale];
             let normal = Vec3::Z;
             for i in 1..100 {
                 let b1 = i as f32 / 101.0;

@@ -50,7 +50,11 @@ impl RenderJob<'_> {
     /// Adds `samples` samples to every pixel of `film`, continuing its sample indices.
     /// Runs on the current rayon pool.
     pub fn render_pass(&self, film: &mut Film, samples: u32) -> PassStats {
-        assert_eq!((film.width(), film.height()), (self.camera.width(), self.camera.height()), "film and camera sizes differ");
+        assert_eq!(
+            (film.width(), film.height()),
+            (self.camera.width(), self.camera.height()),
+            "film and camera sizes differ"
+        );
         let first_sample = film.samples_per_pixel();
         let width = film.width() as usize;
         let pixel_count = film.pixels().len() as u64;

@@ -128,7 +128,11 @@ impl Scene {
         for entry in &mesh.materials {
             let resolved = entry.resolve();
             warnings.extend(resolved.warning);
-            surfaces.push(Surface { name: entry.name.clone(), material: resolved.material, emission: resolved.emission });
+            surfaces.push(Surface {
+                name: entry.name.clone(),
+                material: resolved.material,
+                emission: resolved.emission,
+            });
         }
         let default_surface = surfaces.len() as u32;
         if mesh.triangles.iter().any(|triangle| triangle.material.is_none()) {
@@ -171,7 +175,8 @@ impl Scene {
             triangles.push(SceneTriangle { vertices, normal, surface });
         }
         if emitters.is_empty() {
-            warnings.push("the scene has no emitters: every image of it is black, and light sampling is skipped".into());
+            warnings
+                .push("the scene has no emitters: every image of it is black, and light sampling is skipped".into());
         }
 
         let bvh = Bvh::build(&triangles.iter().map(|triangle| triangle.vertices).collect::<Vec<_>>());
@@ -186,7 +191,13 @@ impl Scene {
         let found = self.bvh.closest_hit(origin, direction, f32::INFINITY)?;
         let triangle = &self.triangles[found.triangle as usize];
         let (point, point_error) = interpolate_with_error(&triangle.vertices, found.hit.barycentric);
-        Some(SurfaceHit { point, point_error, normal: triangle.normal, triangle: found.triangle, distance: found.hit.t })
+        Some(SurfaceHit {
+            point,
+            point_error,
+            normal: triangle.normal,
+            triangle: found.triangle,
+            distance: found.hit.t,
+        })
     }
 
     /// True when the segment from surface point `from` to light point `to` is unblocked.
@@ -280,7 +291,11 @@ fn summarize(triangles: &[SceneTriangle], surfaces: &[Surface], lights: &Lights,
         emitters: lights.emitters().len(),
         has_phong: material_kinds.contains(&MaterialKind::Phong),
         material_kinds: material_kinds.into_iter().collect(),
-        direct_strategies: if light_sampling_applies { DirectStrategy::ALL.to_vec() } else { vec![DirectStrategy::Brdf] },
+        direct_strategies: if light_sampling_applies {
+            DirectStrategy::ALL.to_vec()
+        } else {
+            vec![DirectStrategy::Brdf]
+        },
         indirect_strategies: if has_non_delta { IndirectStrategy::ALL.to_vec() } else { vec![IndirectStrategy::Brdf] },
         heuristics_apply: light_sampling_applies,
         bounds_min: min.to_array(),

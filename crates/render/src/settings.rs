@@ -73,10 +73,7 @@ impl RenderSettings {
                 "unlimited depth with Russian roulette off never ends a path in a closed scene; set a max depth or a roulette mode".into(),
             ));
         }
-        if self.max_depth == 0
-            && self.roulette.mode == RouletteMode::Fixed
-            && survival >= 1.0
-        {
+        if self.max_depth == 0 && self.roulette.mode == RouletteMode::Fixed && survival >= 1.0 {
             return Err(Error::Setting(
                 "unlimited depth with survival probability 1 never ends a path in a closed scene".into(),
             ));

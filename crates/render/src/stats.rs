@@ -83,12 +83,8 @@ pub fn normal_quantile(p: f64) -> f64 {
         4.374_664_141_464_968,
         2.938_163_982_698_783,
     ];
-    const D: [f64; 4] = [
-        7.784_695_709_041_462e-3,
-        3.224_671_290_700_398e-1,
-        2.445_134_137_142_996,
-        3.754_408_661_907_416,
-    ];
+    const D: [f64; 4] =
+        [7.784_695_709_041_462e-3, 3.224_671_290_700_398e-1, 2.445_134_137_142_996, 3.754_408_661_907_416];
     const P_LOW: f64 = 0.024_25;
     if p.is_nan() || !(0.0..=1.0).contains(&p) {
         return f64::NAN;
@@ -299,10 +295,7 @@ mod tests {
 
     fn assert_close(actual: f64, expected: f64, relative: f64, what: &str) {
         let error = ((actual - expected) / expected).abs();
-        assert!(
-            error < relative,
-            "{what}: got {actual:e}, expected {expected:e} (relative error {error:e})"
-        );
+        assert!(error < relative, "{what}: got {actual:e}, expected {expected:e} (relative error {error:e})");
     }
 
     #[test]
@@ -312,12 +305,7 @@ mod tests {
         assert!(ln_gamma(2.0).abs() < 1e-14);
         assert_close(ln_gamma(10.0), 362_880f64.ln(), 1e-14, "ln Gamma(10)");
         assert_close(ln_gamma(0.5), 0.5 * PI.ln(), 1e-14, "ln Gamma(1/2)");
-        assert_close(
-            ln_gamma(171.0),
-            706.573_062_245_787_4,
-            1e-14,
-            "ln Gamma(171)",
-        );
+        assert_close(ln_gamma(171.0), 706.573_062_245_787_4, 1e-14, "ln Gamma(171)");
         assert_close(ln_gamma(0.1), 2.252_712_651_734_206, 1e-14, "ln Gamma(0.1)");
     }
 
@@ -327,42 +315,17 @@ mod tests {
         assert_close(normal_cdf(1.959_963_984_540_054), 0.975, 1e-14, "Phi(1.96)");
         assert_close(normal_cdf(-1.0), 0.158_655_253_931_457_05, 1e-13, "Phi(-1)");
         // Deep tail: Phi(-10) = 7.619853024160527e-24 (erfc computed without cancellation).
-        assert_close(
-            normal_cdf(-10.0),
-            7.619_853_024_160_527e-24,
-            1e-12,
-            "Phi(-10)",
-        );
+        assert_close(normal_cdf(-10.0), 7.619_853_024_160_527e-24, 1e-12, "Phi(-10)");
         assert!((normal_cdf(3.0) - 0.998_650_101_968_369_9).abs() < 1e-15);
     }
 
     #[test]
     fn normal_quantile_inverts_the_cdf() {
-        assert_close(
-            normal_quantile(0.975),
-            1.959_963_984_540_054,
-            1e-14,
-            "z(0.975)",
-        );
-        assert_close(
-            normal_quantile(0.995),
-            2.575_829_303_548_900_4,
-            1e-14,
-            "z(0.995)",
-        );
-        assert_close(
-            normal_quantile(0.01),
-            -2.326_347_874_040_841,
-            1e-14,
-            "z(0.01)",
-        );
+        assert_close(normal_quantile(0.975), 1.959_963_984_540_054, 1e-14, "z(0.975)");
+        assert_close(normal_quantile(0.995), 2.575_829_303_548_900_4, 1e-14, "z(0.995)");
+        assert_close(normal_quantile(0.01), -2.326_347_874_040_841, 1e-14, "z(0.01)");
         assert!(normal_quantile(0.5).abs() < 1e-15);
-        assert_close(
-            normal_quantile(1e-20),
-            -9.262_340_089_798_408,
-            1e-12,
-            "z(1e-20)",
-        );
+        assert_close(normal_quantile(1e-20), -9.262_340_089_798_408, 1e-12, "z(1e-20)");
         for p in [1e-300, 1e-12, 0.001, 0.02, 0.3, 0.6, 0.9, 0.99, 0.999_999] {
             assert_close(normal_cdf(normal_quantile(p)), p, 1e-12, "Phi(Phi^-1(p))");
         }
@@ -377,18 +340,8 @@ mod tests {
         for x in [0.01, 0.5, 1.0, 2.0, 5.0, 30.0, 200.0] {
             assert_close(regularized_gamma_q(1.0, x), (-x).exp(), 1e-13, "Q(1, x)");
         }
-        assert_close(
-            regularized_gamma_q(0.5, 1.0),
-            0.157_299_207_050_285_13,
-            1e-13,
-            "erfc(1)",
-        );
-        assert_close(
-            regularized_gamma_q(3.0, 2.0),
-            5.0 * (-2.0f64).exp(),
-            1e-13,
-            "Q(3, 2)",
-        );
+        assert_close(regularized_gamma_q(0.5, 1.0), 0.157_299_207_050_285_13, 1e-13, "erfc(1)");
+        assert_close(regularized_gamma_q(3.0, 2.0), 5.0 * (-2.0f64).exp(), 1e-13, "Q(3, 2)");
         assert_eq!(regularized_gamma_q(2.0, 0.0), 1.0);
         assert!(regularized_gamma_q(-1.0, 1.0).is_nan());
     }
@@ -396,43 +349,13 @@ mod tests {
     #[test]
     fn chi_square_survival_matches_critical_values() {
         // Tabulated 5 %, 1 % and 0.1 % critical values.
-        assert_close(
-            chi_square_survival(3.841_458_820_694_124, 1.0),
-            0.05,
-            1e-10,
-            "chi2(1) 5%",
-        );
-        assert_close(
-            chi_square_survival(6.634_896_601_021_214, 1.0),
-            0.01,
-            1e-10,
-            "chi2(1) 1%",
-        );
-        assert_close(
-            chi_square_survival(18.307_038_053_275_146, 10.0),
-            0.05,
-            1e-10,
-            "chi2(10) 5%",
-        );
-        assert_close(
-            chi_square_survival(124.342_113_404_004_08, 100.0),
-            0.05,
-            1e-10,
-            "chi2(100) 5%",
-        );
-        assert_close(
-            chi_square_survival(1_106.968_994_352_217_4, 1000.0),
-            0.01,
-            1e-9,
-            "chi2(1000) 1%",
-        );
+        assert_close(chi_square_survival(3.841_458_820_694_124, 1.0), 0.05, 1e-10, "chi2(1) 5%");
+        assert_close(chi_square_survival(6.634_896_601_021_214, 1.0), 0.01, 1e-10, "chi2(1) 1%");
+        assert_close(chi_square_survival(18.307_038_053_275_146, 10.0), 0.05, 1e-10, "chi2(10) 5%");
+        assert_close(chi_square_survival(124.342_113_404_004_08, 100.0), 0.05, 1e-10, "chi2(100) 5%");
+        assert_close(chi_square_survival(1_106.968_994_352_217_4, 1000.0), 0.01, 1e-9, "chi2(1000) 1%");
         // Two degrees of freedom: sf(x) = e^(-x / 2).
-        assert_close(
-            chi_square_survival(13.8, 2.0),
-            (-6.9f64).exp(),
-            1e-13,
-            "chi2(2)",
-        );
+        assert_close(chi_square_survival(13.8, 2.0), (-6.9f64).exp(), 1e-13, "chi2(2)");
         assert_eq!(chi_square_survival(0.0, 5.0), 1.0);
     }
 
@@ -444,36 +367,16 @@ mod tests {
             assert_close(student_t_survival(t, 1.0), cauchy, 1e-12, "Cauchy");
         }
         // Two-sided 5 % critical values: t(10) = 2.228138851986273, t(30) = 2.042272456301238.
-        assert_close(
-            2.0 * student_t_survival(2.228_138_851_986_273, 10.0),
-            0.05,
-            1e-10,
-            "t(10)",
-        );
-        assert_close(
-            2.0 * student_t_survival(2.042_272_456_301_238, 30.0),
-            0.05,
-            1e-10,
-            "t(30)",
-        );
+        assert_close(2.0 * student_t_survival(2.228_138_851_986_273, 10.0), 0.05, 1e-10, "t(10)");
+        assert_close(2.0 * student_t_survival(2.042_272_456_301_238, 30.0), 0.05, 1e-10, "t(30)");
         // Many degrees of freedom approach the normal.
-        assert_close(
-            student_t_survival(1.959_963_984_540_054, 1e7),
-            0.025,
-            1e-5,
-            "t(1e7)",
-        );
+        assert_close(student_t_survival(1.959_963_984_540_054, 1e7), 0.025, 1e-5, "t(1e7)");
     }
 
     #[test]
     fn sidak_and_z_threshold() {
         assert_close(sidak_alpha(0.05, 1), 0.05, 1e-14, "one test");
-        assert_close(
-            sidak_alpha(0.01, 10),
-            1.0 - 0.99f64.powf(0.1),
-            1e-12,
-            "ten tests",
-        );
+        assert_close(sidak_alpha(0.01, 10), 1.0 - 0.99f64.powf(0.1), 1e-12, "ten tests");
         assert_close(sidak_alpha(1e-12, 1000), 1e-15, 1e-9, "tiny alpha");
         assert_close(z_threshold(0.05), 1.959_963_984_540_054, 1e-14, "z 5%");
         assert_close(z_threshold(0.01), 2.575_829_303_548_900_4, 1e-14, "z 1%");

@@ -80,14 +80,8 @@ impl TriangleVertices {
         let mut v = ax * cy - ay * cx;
         let mut w = bx * ay - by * ax;
         if u == 0.0 || v == 0.0 || w == 0.0 {
-            let (ax, ay, bx, by, cx, cy) = (
-                f64::from(ax),
-                f64::from(ay),
-                f64::from(bx),
-                f64::from(by),
-                f64::from(cx),
-                f64::from(cy),
-            );
+            let (ax, ay, bx, by, cx, cy) =
+                (f64::from(ax), f64::from(ay), f64::from(bx), f64::from(by), f64::from(cx), f64::from(cy));
             u = (cx * by - cy * bx) as f32;
             v = (ax * cy - ay * cx) as f32;
             w = (bx * ay - by * ax) as f32;
@@ -123,10 +117,7 @@ mod tests {
             Vec3A::new(1.0, 1.0, 0.0),
             Vec3A::new(-1.0, 1.0, 0.0),
         ];
-        [
-            TriangleVertices([corners[0], corners[1], corners[2]]),
-            TriangleVertices([corners[0], corners[2], corners[3]]),
-        ]
+        [TriangleVertices([corners[0], corners[1], corners[2]]), TriangleVertices([corners[0], corners[2], corners[3]])]
     }
 
     #[test]

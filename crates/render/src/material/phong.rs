@@ -13,8 +13,7 @@ use glam::{Vec2, Vec3};
 use super::{reflect, BsdfSample};
 use crate::frame::Frame;
 use crate::sampling::{
-    cos_power_between, cosine_hemisphere_pdf, phong_lobe_pdf, sample_cosine_hemisphere,
-    sample_phong_lobe, INV_TWO_PI,
+    cos_power_between, cosine_hemisphere_pdf, phong_lobe_pdf, sample_cosine_hemisphere, sample_phong_lobe, INV_TWO_PI,
 };
 use crate::{luminance, Rgb};
 
