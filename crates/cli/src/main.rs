@@ -3,6 +3,7 @@
 mod args;
 mod bench;
 mod image_io;
+mod mis1d;
 mod plot;
 mod render;
 mod report;
@@ -24,6 +25,8 @@ enum Command {
     Render(render::RenderArgs),
     /// Error against run time for several estimators, against a reference, as CSV, Markdown and a plot.
     Report(report::ReportArgs),
+    /// The lecture's one-dimensional MIS example: a normal density against a uniform one, exactly.
+    Mis1d(mis1d::Mis1dArgs),
     /// Measure samples and rays per second on a scene.
     Bench(bench::BenchArgs),
 }
@@ -33,6 +36,7 @@ fn main() -> std::process::ExitCode {
     let outcome = match &cli.command {
         Command::Render(args) => render::run(args),
         Command::Report(args) => report::run(args),
+        Command::Mis1d(args) => mis1d::run(args),
         Command::Bench(args) => bench::run(args),
     };
     match outcome {

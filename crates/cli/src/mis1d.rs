@@ -12,17 +12,16 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use clap::Args;
-use pathlab_render::mis1d::{
-    checkpoints_up_to, ConvergencePoint, Estimator, Mis1dConfig, Mis1dReport,
-};
+use pathlab_render::mis1d::{checkpoints_up_to, ConvergencePoint, Estimator, Mis1dConfig, Mis1dReport};
 
 /// Arguments of `pathlab mis1d`.
 #[derive(Args, Debug)]
 #[command(after_help = "\
 The estimators: 'f' samples x ~ N(0, sigma) and scores g(x); 'g' samples x ~ U[a, b] and scores \
 f(x); 'mis-<heuristic>' draws one x1 from f and one x2 from g and scores \
-w_f(x1) g(x1) + w_g(x2) f(x2). 'exact var' is the variance of one sample by adaptive quadrature, \
-'var / I^2' the same relative to the exact value (meaningful where I^2 underflows).
+w_f(x1) g(x1) + w_g(x2) f(x2). 'variance' is the sample variance of one sample, 'exact var' its exact value (closed form or \
+adaptive quadrature), and the '/ I^2' columns the same relative to I, which stay meaningful where \
+I^2 underflows (a far in the tail).
 
 Examples (the lecture's two slides):
   pathlab mis1d --sigma 1 --a 1.9 --b 2.0 --samples 100000
@@ -78,20 +77,9 @@ impl Mis1dArgs {
 
     /// The case name of the sweep files: `--case`, or `sigma<S>_a<A>_b<B>`.
     fn case_name(&self) -> String {
-        let name = self
-            .case
-            .clone()
-            .unwrap_or_else(|| format!("sigma{}_a{}_b{}", self.sigma, self.a, self.b));
+        let name = self.case.clone().unwrap_or_else(|| format!("sigma{}_a{}_b{}", self.sigma, self.a, self.b));
         // Keep file names portable whatever the user typed.
-        name.chars()
-            .map(|c| {
-                if c.is_ascii_alphanumeric() || "-_.".contains(c) {
-                    c
-                } else {
-                    '_'
-                }
-            })
-            .collect()
+        name.chars().map(|c| if c.is_ascii_alphanumeric() || "-_.".contains(c) { c } else { '_' }).collect()
     }
 }
 
@@ -99,11 +87,7 @@ impl Mis1dArgs {
 pub fn run(args: &Mis1dArgs) -> Result<()> {
     let config = args.config();
     let report = pathlab_render::mis1d::run_lab(&config)?;
-    let text = if args.json {
-        report_json(&report)? + "\n"
-    } else {
-        report_table(&config, &report)
-    };
+    let text = if args.json { report_json(&report)? + "\n" } else { report_table(&config, &report) };
     print_to_stdout(&text)?;
     if let Some(directory) = &args.sweep_out {
         let (csv, svg) = write_sweep(&config, &args.case_name(), directory)?;
@@ -173,25 +157,22 @@ fn report_table(config: &Mis1dConfig, report: &Mis1dReport) -> String {
         "I = integral of N(0, {})(x) U[{}, {}](x) dx; {} samples per estimator, seed {}",
         config.sigma, config.a, config.b, config.samples, config.seed
     );
+    let _ = writeln!(text, "exact I = {:.16e}  (ln I = {:.15})\n", report.exact, report.log_exact);
     let _ = writeln!(
         text,
-        "exact I = {:.16e}  (ln I = {:.15})\n",
-        report.exact, report.log_exact
-    );
-    let _ = writeln!(
-        text,
-        "{:<13} {:>23} {:>11} {:>11} {:>11} {:>11} {:>11}",
-        "estimator", "estimate", "std error", "variance", "exact var", "var / I^2", "s / sample"
+        "{:<13} {:>23} {:>11} {:>11} {:>11} {:>11} {:>11} {:>11}",
+        "estimator", "estimate", "std error", "variance", "exact var", "var / I^2", "exact / I^2", "s / sample"
     );
     for run in &report.estimators {
         let _ = writeln!(
             text,
-            "{:<13} {:>23.16e} {:>11.4e} {:>11.4e} {:>11.4e} {:>11.4e} {:>11.3e}",
+            "{:<13} {:>23.16e} {:>11.4e} {:>11.4e} {:>11.4e} {:>11.4e} {:>11.4e} {:>11.3e}",
             run.name,
             run.estimate,
             run.std_error,
             run.variance,
             run.exact_variance,
+            run.relative_variance,
             run.exact_relative_variance,
             run.seconds_per_sample
         );
@@ -213,18 +194,13 @@ fn write_sweep(config: &Mis1dConfig, case: &str, directory: &Path) -> Result<(Pa
     let series = estimators
         .iter()
         .map(|&estimator: &Estimator| {
-            Ok(Series {
-                name: estimator.name(),
-                points: problem.convergence(estimator, &checkpoints, config.seed)?,
-            })
+            Ok(Series { name: estimator.name(), points: problem.convergence(estimator, &checkpoints, config.seed)? })
         })
         .collect::<Result<Vec<_>>>()?;
-    std::fs::create_dir_all(directory)
-        .with_context(|| format!("creating {}", directory.display()))?;
+    std::fs::create_dir_all(directory).with_context(|| format!("creating {}", directory.display()))?;
     let csv_path = directory.join(format!("mis1d_{case}.csv"));
     let svg_path = directory.join(format!("mis1d_{case}.svg"));
-    std::fs::write(&csv_path, sweep_csv(&series))
-        .with_context(|| format!("writing {}", csv_path.display()))?;
+    std::fs::write(&csv_path, sweep_csv(&series)).with_context(|| format!("writing {}", csv_path.display()))?;
     let title = format!(
         "f = N(0, {}), g = U[{}, {}], I = {:.6e}, seed {}",
         config.sigma,
@@ -233,16 +209,14 @@ fn write_sweep(config: &Mis1dConfig, case: &str, directory: &Path) -> Result<(Pa
         problem.exact(),
         config.seed
     );
-    std::fs::write(&svg_path, sweep_svg(&title, &series))
-        .with_context(|| format!("writing {}", svg_path.display()))?;
+    std::fs::write(&svg_path, sweep_svg(&title, &series)).with_context(|| format!("writing {}", svg_path.display()))?;
     Ok((csv_path, svg_path))
 }
 
 /// One row per estimator and checkpoint.
 fn sweep_csv(series: &[Series]) -> String {
-    let mut text = String::from(
-        "estimator,samples,estimate,std_error,relative_error,expected_relative_error,seconds\n",
-    );
+    let mut text =
+        String::from("estimator,samples,estimate,std_error,relative_error,expected_relative_error,seconds\n");
     for one in series {
         for point in &one.points {
             let _ = writeln!(
@@ -262,9 +236,7 @@ fn sweep_csv(series: &[Series]) -> String {
 }
 
 /// Line colours, one per estimator in report order (the matplotlib "tab10" palette).
-const COLOURS: [&str; 7] = [
-    "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2",
-];
+const COLOURS: [&str; 7] = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2"];
 /// Canvas and panel geometry of the SVG, in pixels.
 const WIDTH: f64 = 1000.0;
 const HEIGHT: f64 = 540.0;
@@ -285,15 +257,10 @@ impl Decades {
     fn covering(values: impl Iterator<Item = f64>) -> Option<Self> {
         let (low, high) = values
             .filter(|value| *value > 0.0 && value.is_finite())
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(low, high), value| {
-                (low.min(value), high.max(value))
-            });
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(low, high), value| (low.min(value), high.max(value)));
         (low <= high).then(|| {
             let low = low.log10().floor();
-            Self {
-                low,
-                high: high.log10().ceil().max(low + 1.0),
-            }
+            Self { low, high: high.log10().ceil().max(low + 1.0) }
         })
     }
 
@@ -308,15 +275,10 @@ impl Decades {
 /// dashed: the exact RMS error sqrt(Var / N) / I), and measured error against seconds.
 fn sweep_svg(title: &str, series: &[Series]) -> String {
     let all_points = || series.iter().flat_map(|one| one.points.iter());
-    let errors =
-        all_points().flat_map(|point| [point.relative_error, point.expected_relative_error]);
-    let fallback = Decades {
-        low: -16.0,
-        high: 0.0,
-    };
+    let errors = all_points().flat_map(|point| [point.relative_error, point.expected_relative_error]);
+    let fallback = Decades { low: -16.0, high: 0.0 };
     let error_axis = Decades::covering(errors).unwrap_or(fallback);
-    let samples_axis =
-        Decades::covering(all_points().map(|point| point.samples as f64)).unwrap_or(fallback);
+    let samples_axis = Decades::covering(all_points().map(|point| point.samples as f64)).unwrap_or(fallback);
     let time_axis = Decades::covering(all_points().map(|point| point.seconds)).unwrap_or(fallback);
 
     let mut svg = String::new();
@@ -336,18 +298,12 @@ fn sweep_svg(title: &str, series: &[Series]) -> String {
         r##"<text x="{}" y="44" text-anchor="middle" fill="#555">solid: measured |estimate - I| / I of one progressive run; dashed: exact RMS error sqrt(Var/N) / I; an error of exactly 0 sits on the bottom axis</text>"##,
         WIDTH / 2.0
     );
-    let panels = [
-        (PANEL_LEFTS[0], samples_axis, "samples N"),
-        (PANEL_LEFTS[1], time_axis, "seconds"),
-    ];
+    let panels = [(PANEL_LEFTS[0], samples_axis, "samples N"), (PANEL_LEFTS[1], time_axis, "seconds")];
     for (panel, (left, x_axis, x_label)) in panels.into_iter().enumerate() {
         draw_axes(&mut svg, left, x_axis, error_axis, x_label);
         for (one, colour) in series.iter().zip(COLOURS) {
             let position = |x: f64, y: f64| {
-                (
-                    left + PANEL_WIDTH * x_axis.fraction(x),
-                    PANEL_TOP + PANEL_HEIGHT * (1.0 - error_axis.fraction(y)),
-                )
+                (left + PANEL_WIDTH * x_axis.fraction(x), PANEL_TOP + PANEL_HEIGHT * (1.0 - error_axis.fraction(y)))
             };
             let x_of = |point: &ConvergencePoint| {
                 if panel == 0 {
@@ -356,24 +312,14 @@ fn sweep_svg(title: &str, series: &[Series]) -> String {
                     point.seconds
                 }
             };
-            let measured: Vec<_> = one
-                .points
-                .iter()
-                .map(|point| position(x_of(point), point.relative_error))
-                .collect();
+            let measured: Vec<_> = one.points.iter().map(|point| position(x_of(point), point.relative_error)).collect();
             polyline(&mut svg, &measured, colour, "");
             for (x, y) in &measured {
-                let _ = writeln!(
-                    svg,
-                    r#"<circle cx="{x:.1}" cy="{y:.1}" r="2.5" fill="{colour}"/>"#
-                );
+                let _ = writeln!(svg, r#"<circle cx="{x:.1}" cy="{y:.1}" r="2.5" fill="{colour}"/>"#);
             }
             if panel == 0 {
-                let expected: Vec<_> = one
-                    .points
-                    .iter()
-                    .map(|point| position(x_of(point), point.expected_relative_error))
-                    .collect();
+                let expected: Vec<_> =
+                    one.points.iter().map(|point| position(x_of(point), point.expected_relative_error)).collect();
                 polyline(&mut svg, &expected, colour, r#" stroke-dasharray="5,4""#);
             }
         }
@@ -412,11 +358,7 @@ fn draw_axes(svg: &mut String, left: f64, x_axis: Decades, y_axis: Decades, x_la
         );
     }
     // Label every decade, or every other one when there are many.
-    let step = if y_axis.high - y_axis.low > 10.0 {
-        2
-    } else {
-        1
-    };
+    let step = if y_axis.high - y_axis.low > 10.0 { 2 } else { 1 };
     for exponent in decades(y_axis).step_by(step) {
         let y = PANEL_TOP + PANEL_HEIGHT * (1.0 - y_axis.fraction(10f64.powi(exponent)));
         let _ = writeln!(
@@ -443,10 +385,7 @@ fn draw_axes(svg: &mut String, left: f64, x_axis: Decades, y_axis: Decades, x_la
 
 /// An unfilled polyline through `points`.
 fn polyline(svg: &mut String, points: &[(f64, f64)], colour: &str, extra: &str) {
-    let coordinates: Vec<_> = points
-        .iter()
-        .map(|(x, y)| format!("{x:.1},{y:.1}"))
-        .collect();
+    let coordinates: Vec<_> = points.iter().map(|(x, y)| format!("{x:.1},{y:.1}")).collect();
     let _ = writeln!(
         svg,
         r#"<polyline points="{}" fill="none" stroke="{colour}" stroke-width="1.5"{extra}/>"#,
@@ -456,9 +395,7 @@ fn polyline(svg: &mut String, points: &[(f64, f64)], colour: &str, extra: &str) 
 
 /// Escapes text for an SVG text node.
 fn escape(text: &str) -> String {
-    text.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
+    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 
 #[cfg(test)]
@@ -474,50 +411,22 @@ mod tests {
     }
 
     fn parse(line: &[&str]) -> Result<Mis1dArgs, clap::Error> {
-        Harness::try_parse_from(std::iter::once("mis1d").chain(line.iter().copied()))
-            .map(|harness| harness.args)
+        Harness::try_parse_from(std::iter::once("mis1d").chain(line.iter().copied())).map(|harness| harness.args)
     }
 
     #[test]
     fn negative_numbers_parse_as_values() {
-        let args = parse(&[
-            "--sigma",
-            "0.05",
-            "--a",
-            "-3",
-            "--b",
-            "3",
-            "--samples",
-            "10",
-        ])
-        .expect("valid arguments");
-        assert_eq!(
-            (args.sigma, args.a, args.b, args.samples),
-            (0.05, -3.0, 3.0, 10)
-        );
+        let args = parse(&["--sigma", "0.05", "--a", "-3", "--b", "3", "--samples", "10"]).expect("valid arguments");
+        assert_eq!((args.sigma, args.a, args.b, args.samples), (0.05, -3.0, 3.0, 10));
         assert_eq!((args.seed, args.beta, args.cutoff_alpha), (1, 2.0, 0.1));
-        let args = parse(&[
-            "--sigma",
-            "1",
-            "--a",
-            "-1e12",
-            "--b",
-            "-5",
-            "--samples",
-            "1",
-        ])
-        .expect("valid arguments");
+        let args = parse(&["--sigma", "1", "--a", "-1e12", "--b", "-5", "--samples", "1"]).expect("valid arguments");
         assert_eq!((args.a, args.b), (-1e12, -5.0));
-        assert!(
-            parse(&["--sigma", "1", "--a", "0"]).is_err(),
-            "--b and --samples are required"
-        );
+        assert!(parse(&["--sigma", "1", "--a", "0"]).is_err(), "--b and --samples are required");
     }
 
     #[test]
     fn json_has_exactly_the_documented_keys() {
-        let args = parse(&["--sigma", "1", "--a", "1.9", "--b", "2.0", "--samples", "1"])
-            .expect("valid arguments");
+        let args = parse(&["--sigma", "1", "--a", "1.9", "--b", "2.0", "--samples", "1"]).expect("valid arguments");
         let report = pathlab_render::mis1d::run_lab(&args.config()).expect("valid config");
         let text = report_json(&report).expect("serialisable");
         assert!(text.starts_with("{\n  \"exact\": "), "{text}");
@@ -527,24 +436,9 @@ mod tests {
         let estimators = json["estimators"].as_array().expect("an array");
         assert_eq!(estimators.len(), 7);
         for estimator in estimators {
-            let mut keys: Vec<_> = estimator
-                .as_object()
-                .expect("an object")
-                .keys()
-                .cloned()
-                .collect();
+            let mut keys: Vec<_> = estimator.as_object().expect("an object").keys().cloned().collect();
             keys.sort();
-            assert_eq!(
-                keys,
-                [
-                    "estimate",
-                    "exact_variance",
-                    "name",
-                    "seconds",
-                    "std_error",
-                    "variance"
-                ]
-            );
+            assert_eq!(keys, ["estimate", "exact_variance", "name", "seconds", "std_error", "variance"]);
             assert!(estimator["estimate"].as_f64().is_some_and(f64::is_finite));
             // One sample has no sample variance: null, not a number that is not a number.
             assert!(estimator["variance"].is_null());
@@ -556,61 +450,34 @@ mod tests {
 
     #[test]
     fn invalid_input_is_an_error_not_a_panic() {
-        let args =
-            parse(&["--sigma", "1", "--a", "2", "--b", "1", "--samples", "10"]).expect("parses");
+        let args = parse(&["--sigma", "1", "--a", "2", "--b", "1", "--samples", "10"]).expect("parses");
         let error = run(&args).expect_err("a >= b");
         assert!(error.to_string().contains("a < b"), "{error}");
-        let args =
-            parse(&["--sigma", "-1", "--a", "0", "--b", "1", "--samples", "10"]).expect("parses");
+        let args = parse(&["--sigma", "-1", "--a", "0", "--b", "1", "--samples", "10"]).expect("parses");
         assert!(run(&args).is_err());
-        let args =
-            parse(&["--sigma", "1", "--a", "0", "--b", "1", "--samples", "0"]).expect("parses");
+        let args = parse(&["--sigma", "1", "--a", "0", "--b", "1", "--samples", "0"]).expect("parses");
         assert!(run(&args).is_err());
     }
 
     #[test]
     fn the_table_lists_every_estimator_and_the_sweep_writes_its_files() {
-        let args = parse(&[
-            "--sigma",
-            "0.05",
-            "--a",
-            "-3",
-            "--b",
-            "3",
-            "--samples",
-            "300",
-            "--case",
-            "a b/c",
-        ])
-        .expect("valid arguments");
+        let args = parse(&["--sigma", "0.05", "--a", "-3", "--b", "3", "--samples", "300", "--case", "a b/c"])
+            .expect("valid arguments");
         assert_eq!(args.case_name(), "a_b_c");
         let config = args.config();
         let report = pathlab_render::mis1d::run_lab(&config).expect("valid config");
         let table = report_table(&config, &report);
-        for name in [
-            "f ",
-            "g ",
-            "mis-constant",
-            "mis-balance",
-            "mis-power",
-            "mis-maximum",
-            "mis-cutoff",
-        ] {
+        for name in ["f ", "g ", "mis-constant", "mis-balance", "mis-power", "mis-maximum", "mis-cutoff"] {
             assert!(table.contains(name), "{name} missing from\n{table}");
         }
-        let directory =
-            std::env::temp_dir().join(format!("pathlab-mis1d-test-{}", std::process::id()));
+        let directory = std::env::temp_dir().join(format!("pathlab-mis1d-test-{}", std::process::id()));
         let (csv, svg) = write_sweep(&config, &args.case_name(), &directory).expect("writable");
         let csv_text = std::fs::read_to_string(&csv).expect("written");
         // A header and 7 estimators at N = 10, 30, 100, 300.
         assert_eq!(csv_text.lines().count(), 1 + 7 * 4);
         let svg_text = std::fs::read_to_string(&svg).expect("written");
         assert!(svg_text.starts_with("<svg") && svg_text.trim_end().ends_with("</svg>"));
-        assert_eq!(
-            svg_text.matches("<polyline").count(),
-            7 * 3,
-            "measured twice, expected once"
-        );
+        assert_eq!(svg_text.matches("<polyline").count(), 7 * 3, "measured twice, expected once");
         std::fs::remove_dir_all(&directory).expect("removable");
     }
 }

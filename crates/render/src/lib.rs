@@ -16,6 +16,7 @@ pub mod integrator;
 pub mod light;
 pub mod material;
 pub mod metrics;
+pub mod mis1d;
 pub mod mtl;
 pub mod obj;
 pub mod offset;

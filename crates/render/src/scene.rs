@@ -1,15 +1,16 @@
 //! A loaded scene: triangles, their surfaces, the lights, the BVH, and what the scene needs.
 //!
-//! Geometry is moved at load into a normalised "scene space": centred on its bounding box and
-//! scaled by a power of two (exact in floating point) so that its largest extent is about 1024.
-//! Radiance is invariant under a similarity transform, so images do not change; what changes is
-//! that obvhs's fixed 1e-4 near limit becomes ~1e-7 of the scene size, the order of f32 rounding
-//! of a hit point, for scenes of size 1e-6 and 1e6 alike.
+//! Geometry is moved at load into a normalised "scene space": scaled by a power of two so that its
+//! largest extent is about 1024. Radiance is invariant under a uniform scale, so images do not
+//! change; what changes is that obvhs's fixed 1e-4 near limit becomes ~1e-7 of the scene size, the
+//! order of f32 rounding of a hit point, for scenes of size 1e-6 and 1e6 alike. A power of two
+//! is exact in floating point, and the scene is deliberately not re-centred: moving a light
+//! 1e-6 in front of a wall at z = 0 to z = -512 would leave four floats between them.
 
 use std::collections::BTreeSet;
 use std::path::Path;
 
-use glam::{DVec3, Vec3};
+use glam::Vec3;
 
 use crate::bvh::Bvh;
 use crate::camera::{Camera, CameraSpec};
@@ -61,12 +62,10 @@ pub struct SurfaceHit {
     pub distance: f32,
 }
 
-/// The similarity transform from file coordinates to scene space: (p - center) * scale.
+/// The uniform scale from file coordinates to scene space.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SceneTransform {
-    /// Centre of the bounding box in file coordinates.
-    pub center: DVec3,
-    /// A power of two.
+    /// A power of two, so that scaling is exact.
     pub scale: f64,
 }
 
@@ -74,7 +73,7 @@ impl SceneTransform {
     /// A point of the file in scene space.
     #[must_use]
     pub fn scene_from_file(&self, point: Vec3) -> Vec3 {
-        ((point.as_dvec3() - self.center) * self.scale).as_vec3()
+        (point.as_dvec3() * self.scale).as_vec3()
     }
 }
 
@@ -154,7 +153,7 @@ impl Scene {
             .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(min, max), point| (min.min(*point), max.max(*point)));
         let extent = f64::from((max - min).max_element());
         let scale = if extent > 0.0 { (SCENE_SPACE_EXTENT / extent).log2().round().exp2() } else { 1.0 };
-        let transform = SceneTransform { center: 0.5 * (min.as_dvec3() + max.as_dvec3()), scale };
+        let transform = SceneTransform { scale };
         let positions: Vec<Vec3> = mesh.positions.iter().map(|point| transform.scene_from_file(*point)).collect();
 
         let mut triangles = Vec::with_capacity(mesh.triangles.len());
