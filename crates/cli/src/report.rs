@@ -41,7 +41,8 @@ pub struct ReportArgs {
     /// Samples per pixel of the rendered reference, cached beside the scene.
     #[arg(long, default_value_t = 1024)]
     reference_spp: u32,
-    /// RMSE to report the time to reach [default: the largest final RMSE of all configurations].
+    /// RMSE to report the time to reach [default: twice the smallest final RMSE of all
+    /// configurations, so that "not reached" marks the estimators that fall far behind].
     #[arg(long)]
     target_rmse: Option<f64>,
     /// Worker threads; 0 uses every core.
@@ -286,8 +287,9 @@ fn write_outputs(
     write_text(&args.out_dir.join("report.csv"), &csv)?;
 
     let finals: Vec<&Checkpoint> = results.iter().filter_map(|result| result.checkpoints.last()).collect();
-    let target =
-        args.target_rmse.unwrap_or_else(|| finals.iter().map(|checkpoint| checkpoint.rmse).fold(0.0, f64::max));
+    let target = args
+        .target_rmse
+        .unwrap_or_else(|| 2.0 * finals.iter().map(|checkpoint| checkpoint.rmse).fold(f64::INFINITY, f64::min));
     let mut markdown = format!(
         "# Error against run time: {}\n\n{} s per configuration, {} threads; RMSE against the reference; \
          estimated RMSE is the film's own figure (sqrt of the mean variance of the pixel means). \

@@ -8,6 +8,8 @@
 
 use glam::{Vec3, Vec3A};
 
+use crate::offset::gamma;
+
 /// A ray prepared for the watertight test: the axis permutation and shear.
 #[derive(Clone, Copy, Debug)]
 pub struct ShearedRay {
@@ -99,6 +101,20 @@ impl TriangleVertices {
         let scaled_t = u * az + v * bz + w * cz;
         let t = scaled_t / determinant;
         if !(t > 0.0 && t < t_max) {
+            return None;
+        }
+        // Reject t within its own rounding error of zero (pbrt 4th ed., section 6.8.7): from an
+        // origin on the triangle's plane, rounding alone can put a hit at a tiny positive t.
+        let max_z = az.abs().max(bz.abs()).max(cz.abs());
+        let max_x = ax.abs().max(bx.abs()).max(cx.abs());
+        let max_y = ay.abs().max(by.abs()).max(cy.abs());
+        let delta_z = gamma(3) * max_z;
+        let delta_x = gamma(5) * (max_x + max_z);
+        let delta_y = gamma(5) * (max_y + max_z);
+        let delta_edge = 2.0 * (gamma(2) * max_x * max_y + delta_y * max_x + delta_x * max_y);
+        let max_edge = u.abs().max(v.abs()).max(w.abs());
+        let delta_t = 3.0 * (gamma(3) * max_edge * max_z + delta_edge * max_z + delta_z * max_edge) / determinant.abs();
+        if t <= delta_t {
             return None;
         }
         let inverse = 1.0 / determinant;
