@@ -1,0 +1,178 @@
+#!/usr/bin/env python3
+"""Side-by-side speed and convergence of pathlab and Mitsuba 3 on the bundled Cornell box.
+
+Both render the same scene (256x256, box filter, path tracing with max depth 8, Russian roulette
+from depth 5, power-heuristic MIS, independent sampling) and are timed in the same run on the same
+machine. Each renderer's error is measured against its own converged reference, so that a
+mirrored image convention or a different pixel filter cannot bias the comparison; the two
+references are also compared with each other as a check that the scenes match.
+
+Usage: python3 bench/compare_mitsuba.py [--variant llvm_ad_rgb] [--spp 16,64,256] [--reference-spp 4096]
+Needs `pip install mitsuba` (and Debian's libllvm19 for the llvm variant); skips with a clear
+message where Mitsuba is missing. Writes its table to stdout.
+"""
+import argparse
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SCENE_DIR = os.path.join(ROOT, "assets", "scenes")
+WIDTH = HEIGHT = 256
+
+
+def parse_cornell():
+    """Materials and faces of the bundled OBJ, grouped by material (Mitsuba takes one BSDF per shape)."""
+    materials, current = {}, None
+    for line in open(os.path.join(SCENE_DIR, "CornellBox-Original.mtl")):
+        words = line.split("#")[0].split()
+        if not words:
+            continue
+        if words[0] == "newmtl":
+            current = words[1]
+            materials[current] = {"Kd": [0, 0, 0], "Ke": [0, 0, 0]}
+        elif words[0] in ("Kd", "Ke"):
+            materials[current][words[0]] = [float(v) for v in words[1:4]]
+    positions, groups, material = [], {}, None
+    for line in open(os.path.join(SCENE_DIR, "CornellBox-Original.obj")):
+        words = line.split("#")[0].split()
+        if not words:
+            continue
+        if words[0] == "v":
+            positions.append([float(v) for v in words[1:4]])
+        elif words[0] == "usemtl":
+            material = words[1]
+        elif words[0] == "f":
+            indices = [int(w.split("/")[0]) for w in words[1:]]
+            indices = [i - 1 if i > 0 else len(positions) + i for i in indices]
+            groups.setdefault(material, []).append([positions[i] for i in indices])
+    return materials, groups
+
+
+def mitsuba_scene(mi, materials, groups, folder):
+    scene = {
+        "type": "scene",
+        "integrator": {"type": "path", "max_depth": 8, "rr_depth": 5},
+        "sensor": {
+            "type": "perspective",
+            "fov": 40,
+            "fov_axis": "y",
+            "to_world": mi.ScalarTransform4f().look_at(origin=[0, 1, 3.4], target=[0, 1, 0], up=[0, 1, 0]),
+            "film": {"type": "hdrfilm", "width": WIDTH, "height": HEIGHT, "rfilter": {"type": "box"}, "pixel_format": "rgb"},
+            "sampler": {"type": "independent", "sample_count": 1},
+        },
+    }
+    for name, faces in groups.items():
+        path = os.path.join(folder, f"{name}.obj")
+        with open(path, "w") as obj:
+            count = 0
+            for face in faces:
+                for vertex in face:
+                    obj.write("v %r %r %r\n" % tuple(vertex))
+                obj.write("f " + " ".join(str(count + k + 1) for k in range(len(face))) + "\n")
+                count += len(face)
+        shape = {"type": "obj", "filename": path, "face_normals": True,
+                 "bsdf": {"type": "twosided", "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": materials[name]["Kd"]}}}}
+        if any(materials[name]["Ke"]):
+            shape["emitter"] = {"type": "area", "radiance": {"type": "rgb", "value": materials[name]["Ke"]}}
+        scene[name] = shape
+    return mi.load_dict(scene)
+
+
+def render_mitsuba(mi, scene, spp, seed):
+    start = time.perf_counter()
+    image = mi.render(scene, spp=spp, seed=seed)
+    array = np.array(image)[:, :, :3]
+    return array, time.perf_counter() - start
+
+
+def render_pathlab(binary, spp, seed, folder, mi):
+    """Renders with pathlab; returns the image and the render time pathlab measured itself
+    (excluding scene loading, as the Mitsuba timing excludes `load_dict`)."""
+    out = os.path.join(folder, f"pathlab-{spp}-{seed}")
+    command = [binary, "render", os.path.join(SCENE_DIR, "cornell-box.toml"), "--spp", str(spp), "--seed", str(seed),
+               "--max-depth", "8", "--direct", "mis", "--heuristic", "power", "--rr", "throughput", "--rr-depth", "5",
+               "--out", out + ".exr", "--stats-json", out + ".json"]
+    subprocess.run(command, check=True, capture_output=True)
+    stats = json.load(open(out + ".json"))
+    image = np.array(mi.Bitmap(out + ".exr"))[:, :, :3]
+    return image, stats["render_seconds"]
+
+
+def rmse(image, reference):
+    return float(np.sqrt(np.mean((image.astype(np.float64) - reference) ** 2)))
+
+
+def time_to_reach(curve, target):
+    """Time at which a (seconds, rmse) curve reaches `target`, interpolated in log-log space."""
+    for (t0, e0), (t1, e1) in zip(curve, curve[1:]):
+        if e1 <= target <= e0:
+            fraction = (np.log(target) - np.log(e0)) / (np.log(e1) - np.log(e0))
+            return float(np.exp(np.log(t0) + fraction * (np.log(t1) - np.log(t0))))
+    if curve and curve[0][1] <= target:
+        return curve[0][0] * (curve[0][1] / target) ** 2
+    # Beyond the last point: extrapolate with the Monte Carlo rate, error ~ time^-1/2.
+    last_time, last_error = curve[-1]
+    return last_time * (last_error / target) ** 2
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--variant", default="llvm_ad_rgb")
+    parser.add_argument("--spp", default="16,64,256")
+    parser.add_argument("--reference-spp", type=int, default=4096)
+    parser.add_argument("--pathlab", default=os.path.join(ROOT, "target", "release", "pathlab"))
+    args = parser.parse_args()
+    try:
+        import mitsuba as mi
+        mi.set_variant(args.variant)
+    except Exception as error:  # ImportError, or a variant that cannot load (e.g. no libLLVM)
+        print(f"skipped: Mitsuba 3 variant {args.variant} is not available here ({error}); "
+              "install it with `pip install mitsuba` (llvm variants also need Debian's libllvm19)")
+        return 0
+    if not os.path.exists(args.pathlab):
+        raise SystemExit(f"{args.pathlab} not found: build it with `cargo build --release -p pathlab-cli`")
+    spp_list = [int(value) for value in args.spp.split(",")]
+    materials, groups = parse_cornell()
+    with tempfile.TemporaryDirectory() as folder:
+        scene = mitsuba_scene(mi, materials, groups, folder)
+        render_mitsuba(mi, scene, 1, 0)  # warm-up: the llvm variant compiles its kernels here
+        mitsuba_reference, _ = render_mitsuba(mi, scene, args.reference_spp, 999)
+        pathlab_reference, _ = render_pathlab(args.pathlab, args.reference_spp, 999, folder, mi)
+        # Sanity: the two renderers must agree on the converged image (possibly mirrored in x).
+        agreement = min(rmse(mitsuba_reference, pathlab_reference), rmse(mitsuba_reference[:, ::-1], pathlab_reference))
+        print(f"references ({args.reference_spp} spp): mean radiance Mitsuba {mitsuba_reference.mean():.5f}, "
+              f"pathlab {pathlab_reference.mean():.5f}, RMSE between them {agreement:.4e}")
+        rows, curves = [], {"mitsuba": [], "pathlab": []}
+        for spp in spp_list:
+            for name in ("mitsuba", "pathlab"):
+                if name == "mitsuba":
+                    image, seconds = render_mitsuba(mi, scene, spp, 1)
+                    error = rmse(image, mitsuba_reference)
+                else:
+                    image, seconds = render_pathlab(args.pathlab, spp, 1, folder, mi)
+                    error = rmse(image, pathlab_reference)
+                curves[name].append((seconds, error))
+                rows.append((name, spp, seconds, spp * WIDTH * HEIGHT / seconds, error))
+        print(f"\n| renderer | spp | seconds | samples/s | RMSE vs own reference |\n|---|---|---|---|---|")
+        for name, spp, seconds, rate, error in rows:
+            label = f"Mitsuba 3 {args.variant}" if name == "mitsuba" else "pathlab"
+            print(f"| {label} | {spp} | {seconds:.3f} | {rate / 1e6:.3f} M | {error:.4e} |")
+        target = curves["mitsuba"][-1][1]
+        mitsuba_time = curves["mitsuba"][-1][0]
+        pathlab_time = time_to_reach(curves["pathlab"], target)
+        rate_ratio = (rows[-1][3] / rows[-2][3])
+        print(f"\nsamples per second, pathlab / Mitsuba at {spp_list[-1]} spp: {rate_ratio:.3f}")
+        print(f"time to Mitsuba's RMSE at {spp_list[-1]} spp ({target:.4e}): Mitsuba {mitsuba_time:.3f} s, "
+              f"pathlab {pathlab_time:.3f} s, ratio {pathlab_time / mitsuba_time:.3f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
