@@ -88,7 +88,8 @@ impl MisWeighting {
 #[inline]
 #[must_use]
 pub fn power_heuristic(ratio: f32, beta: f32) -> f32 {
-    let powered = ratio.powf(beta);
+    // beta = 2 is the common case; a multiply is exact where powf is merely close.
+    let powered = if beta == 2.0 { ratio * ratio } else { ratio.powf(beta) };
     if powered.is_infinite() {
         0.0
     } else {

@@ -74,7 +74,8 @@ impl TriangleVertices {
     #[inline]
     #[must_use]
     pub fn intersect(&self, ray: &ShearedRay, t_max: f32) -> Option<TriangleHit> {
-        let [a, b, c] = self.0.map(|vertex| vertex - ray.origin);
+        // Plain arrays: indexing a SIMD vector by a runtime axis costs a branch per access.
+        let [a, b, c] = self.0.map(|vertex| (vertex - ray.origin).to_array());
         let (ax, ay) = (a[ray.axis_x] - ray.shear_x * a[ray.axis_z], a[ray.axis_y] - ray.shear_y * a[ray.axis_z]);
         let (bx, by) = (b[ray.axis_x] - ray.shear_x * b[ray.axis_z], b[ray.axis_y] - ray.shear_y * b[ray.axis_z]);
         let (cx, cy) = (c[ray.axis_x] - ray.shear_x * c[ray.axis_z], c[ray.axis_y] - ray.shear_y * c[ray.axis_z]);
