@@ -52,6 +52,8 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     runs.sort_by(|a, b| a.0.total_cmp(&b.0));
     let (samples_per_second, rays_per_second, seconds) = runs[runs.len() / 2];
     let threads = pool.current_num_threads();
+    let film_bytes = resolved.width as usize * resolved.height as usize * std::mem::size_of::<pathlab_render::film::PixelStats>();
+    let scene_bytes = scene.memory_bytes();
     if args.json {
         println!(
             "{}",
@@ -64,6 +66,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                 "median_samples_per_second": samples_per_second,
                 "median_rays_per_second": rays_per_second,
                 "median_seconds": seconds,
+                "triangles": scene.summary().triangles,
+                "scene_bytes": scene_bytes,
+                "film_bytes": film_bytes,
             })
         );
     } else {
@@ -80,6 +85,14 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             samples_per_second / 1e6,
             rays_per_second / 1e6,
             seconds
+        );
+        println!(
+            "memory: scene {} triangles, {} bytes ({:.1} per triangle); film {} bytes ({} per pixel)",
+            scene.summary().triangles,
+            scene_bytes,
+            scene_bytes as f64 / scene.summary().triangles as f64,
+            film_bytes,
+            std::mem::size_of::<pathlab_render::film::PixelStats>()
         );
     }
     Ok(())
