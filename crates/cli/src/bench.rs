@@ -52,7 +52,8 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     runs.sort_by(|a, b| a.0.total_cmp(&b.0));
     let (samples_per_second, rays_per_second, seconds) = runs[runs.len() / 2];
     let threads = pool.current_num_threads();
-    let film_bytes = resolved.width as usize * resolved.height as usize * std::mem::size_of::<pathlab_render::film::PixelStats>();
+    let film_bytes =
+        resolved.width as usize * resolved.height as usize * std::mem::size_of::<pathlab_render::film::PixelStats>();
     let scene_bytes = scene.memory_bytes();
     if args.json {
         println!(

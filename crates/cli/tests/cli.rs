@@ -169,3 +169,66 @@ fn help_explains_the_strategies() {
         assert!(help.contains(word), "render --help lacks {word}");
     }
 }
+
+#[test]
+fn report_writes_csv_markdown_and_plots_with_a_cached_reference() {
+    let dir = folder("report");
+    for extension in ["toml", "obj", "mtl"] {
+        let name = format!("huge.{extension}");
+        std::fs::copy(workspace().join("assets/stiff").join(&name), dir.join(&name)).expect("copy scene");
+    }
+    let scene = dir.join("huge.toml").display().to_string();
+    let out = dir.join("out");
+    let arguments = [
+        "report",
+        &scene,
+        "--width",
+        "16",
+        "--height",
+        "12",
+        "--time",
+        "0.2",
+        "--reference-spp",
+        "16",
+        "--config",
+        "direct=light",
+        "--config",
+        "direct=mis,heuristic=balance",
+        "--out-dir",
+        out.to_str().expect("utf-8"),
+    ];
+    let output = pathlab(&arguments);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let csv = std::fs::read_to_string(out.join("report.csv")).expect("csv");
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("config,seconds,spp,rmse,relmse,estimated_rmse"));
+    let rows: Vec<&str> = lines.collect();
+    assert!(
+        rows.iter().any(|row| row.starts_with("\"direct=light"))
+            && rows.iter().any(|row| row.contains("heuristic=balance"))
+    );
+    for row in &rows {
+        let fields: Vec<f64> = row.rsplitn(6, ',').take(5).map(|field| field.parse().expect("number")).collect();
+        assert!(fields.iter().all(|value| value.is_finite() && *value >= 0.0), "{row}");
+    }
+    let markdown = std::fs::read_to_string(out.join("report.md")).expect("markdown");
+    assert!(markdown.contains("| `direct=light,indirect=brdf,light-pick=power` |"), "{markdown}");
+    assert!(out.join("error_vs_time.svg").exists() && out.join("error_vs_time.png").exists());
+    // The reference was cached beside the scene; a second run uses it.
+    let cache = std::fs::read_dir(dir.join(".pathlab-cache")).expect("cache folder").count();
+    assert_eq!(cache, 2, "reference EXR and its statistics");
+    let again = pathlab(&arguments);
+    assert!(stderr(&again).contains("using cached reference"), "{}", stderr(&again));
+    // A bad configuration is named.
+    let bad = pathlab(&[
+        "report",
+        &scene,
+        "--time",
+        "0.1",
+        "--config",
+        "direct=sideways",
+        "--out-dir",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert!(!bad.status.success() && stderr(&bad).contains("direct=sideways"), "{}", stderr(&bad));
+}
