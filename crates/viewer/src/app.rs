@@ -1,0 +1,611 @@
+//! The eframe app: the persistent [`UiState`], the runtime handles beside it (worker, textures,
+//! latest frame, messages), and the panels drawn in a fixed order: toolbar, status bar, settings
+//! (left), statistics and plot (right), image (centre). Panels edit the state and return
+//! [`Action`]s; after drawing, the app turns actions and state changes into worker commands.
+
+use std::collections::VecDeque;
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex, PoisonError};
+use std::time::{Duration, Instant};
+
+use egui::{Color32, ColorImage, Key, RichText, TextureFilter, TextureHandle, TextureOptions, Ui, ViewportCommand};
+
+use crate::config::counterpart;
+use crate::display::{DisplayMode, DisplayOptions};
+use crate::image_io::write_rgba_png;
+use crate::state::UiState;
+use crate::ui::image_view::image_view_ui;
+use crate::ui::plot_panel::plot_panel_ui;
+use crate::ui::settings_panel::{set_compare, settings_panel_ui};
+use crate::ui::stats_panel::stats_panel_ui;
+use crate::ui::status_bar::status_bar_ui;
+use crate::ui::toolbar::toolbar_ui;
+use crate::ui::Action;
+use crate::worker::{Command, Frame, SceneInfo, SceneRequest, WorkerEvent, WorkerHandle, WorkerStatus, LANE_A, LANE_B};
+
+/// How the viewer starts.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ViewerOptions {
+    /// Scene to open first.
+    pub scene: Option<PathBuf>,
+    /// Render size instead of the scene file's.
+    pub size: Option<(u32, u32)>,
+    /// `key=value` settings of A over the scene file's defaults.
+    pub a_spec: Option<String>,
+    /// `key=value` settings of B over A's; implies A/B mode.
+    pub b_spec: Option<String>,
+    /// Start in A/B mode.
+    pub compare: bool,
+    /// What the image shows first.
+    pub display: DisplayMode,
+    /// Exposure instead of the scene file's.
+    pub exposure: Option<f32>,
+    /// Stop at this many samples per pixel (0: never).
+    pub target_spp: u32,
+    /// Start paused.
+    pub paused: bool,
+    /// Render threads (0: one per core).
+    pub threads: usize,
+    /// Nice value of the render threads (0: the UI's priority).
+    pub nice: i32,
+    /// Save a screenshot of the window after this many samples per pixel, then close.
+    pub screenshot: Option<ScreenshotRequest>,
+    /// Print the UI frame rate and the worker's pass rate to stderr every second.
+    pub log_fps: bool,
+    /// Refresh the image at most this many times a second while rendering (0: the default 30).
+    pub preview_hz: f64,
+    /// Redraw continuously instead of when something changed (to measure the frame rate the
+    /// UI sustains, as while dragging the divider).
+    pub continuous: bool,
+}
+
+/// `--screenshot FILE --screenshot-after-spp N`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScreenshotRequest {
+    /// The PNG to write.
+    pub path: PathBuf,
+    /// Samples per pixel (of every configuration) to render first.
+    pub after_spp: u32,
+}
+
+/// How a screenshot run ended, for the exit code.
+pub type Outcome = Arc<Mutex<Option<Result<String, String>>>>;
+
+struct ScreenshotState {
+    request: ScreenshotRequest,
+    ready_frames: u32,
+    requested: bool,
+    image: Arc<Mutex<Option<Arc<ColorImage>>>>,
+}
+
+/// Frames drawn in the last second.
+#[derive(Default)]
+struct FrameRate {
+    frames: VecDeque<Instant>,
+    last_log: Option<Instant>,
+    /// Time spent building the UI (in `show`) and frames drawn since the last log line.
+    busy: Duration,
+    busy_frames: u32,
+    /// When the current run of A was first seen with samples, its curve, and its samples then:
+    /// the start of the wall-clock accumulation rate.
+    run_start: Option<(Instant, usize, u64)>,
+}
+
+impl FrameRate {
+    fn tick(&mut self) -> f64 {
+        let now = Instant::now();
+        self.frames.push_back(now);
+        while self.frames.front().is_some_and(|&time| now.duration_since(time) > Duration::from_secs(1)) {
+            self.frames.pop_front();
+        }
+        self.frames.len() as f64
+    }
+}
+
+/// The viewer.
+pub struct ViewerApp {
+    state: UiState,
+    /// The state the worker was last told about.
+    sent: UiState,
+    worker: WorkerHandle,
+    options: ViewerOptions,
+    scene: Option<Arc<SceneInfo>>,
+    frame: Option<Arc<Frame>>,
+    textures: Vec<TextureHandle>,
+    uploaded_serial: u64,
+    error: Option<String>,
+    message: Option<String>,
+    frame_rate: FrameRate,
+    ui_frames_per_second: f64,
+    screenshot: Option<ScreenshotState>,
+    outcome: Outcome,
+    repaint_sent: bool,
+    scenes_loaded: u64,
+}
+
+impl ViewerApp {
+    /// Starts the worker and asks it to open the first scene.
+    pub fn new(options: ViewerOptions) -> anyhow::Result<Self> {
+        let worker = WorkerHandle::spawn(options.threads, options.nice)?;
+        let mut state = UiState {
+            display: DisplayOptions { mode: options.display, exposure: options.exposure.unwrap_or(0.0) },
+            target_spp: options.screenshot.as_ref().map_or(options.target_spp, |request| request.after_spp),
+            paused: options.paused,
+            ..UiState::default()
+        };
+        let compare = options.compare || options.b_spec.is_some();
+        state.compare = compare;
+        worker.send(Command::SetDisplay(state.display));
+        if options.preview_hz > 0.0 {
+            worker.send(Command::SetPublishInterval(Duration::from_secs_f64(1.0 / options.preview_hz)));
+        }
+        worker.send(Command::SetTargetSpp(state.target_spp));
+        worker.send(Command::SetPaused(state.paused));
+        if let Some(path) = &options.scene {
+            state.open_path = path.display().to_string();
+            worker.send(Command::OpenScene(SceneRequest {
+                path: path.clone(),
+                size: options.size,
+                a_spec: options.a_spec.clone(),
+                b_spec: options.b_spec.clone(),
+                compare: Some(compare),
+            }));
+        }
+        let screenshot = options.screenshot.clone().map(|request| ScreenshotState {
+            request,
+            ready_frames: 0,
+            requested: false,
+            image: Arc::new(Mutex::new(None)),
+        });
+        Ok(Self {
+            sent: state.clone(),
+            state,
+            worker,
+            options,
+            scene: None,
+            frame: None,
+            textures: Vec::new(),
+            uploaded_serial: 0,
+            error: None,
+            message: None,
+            frame_rate: FrameRate::default(),
+            ui_frames_per_second: 0.0,
+            screenshot,
+            outcome: Arc::new(Mutex::new(None)),
+            repaint_sent: false,
+            scenes_loaded: 0,
+        })
+    }
+
+    /// The shared outcome of a screenshot run (set when the screenshot is written or fails).
+    #[must_use]
+    pub fn outcome(&self) -> Outcome {
+        Arc::clone(&self.outcome)
+    }
+
+    /// How the viewer was started.
+    #[must_use]
+    pub const fn options(&self) -> &ViewerOptions {
+        &self.options
+    }
+
+    /// The worker, for tests that wait on it.
+    #[must_use]
+    pub const fn worker(&self) -> &WorkerHandle {
+        &self.worker
+    }
+
+    /// The UI state.
+    #[must_use]
+    pub const fn state(&self) -> &UiState {
+        &self.state
+    }
+
+    /// The scene, once loaded.
+    #[must_use]
+    pub fn scene(&self) -> Option<&SceneInfo> {
+        self.scene.as_deref()
+    }
+
+    /// The frame on screen.
+    #[must_use]
+    pub fn frame(&self) -> Option<&Frame> {
+        self.frame.as_deref()
+    }
+
+    /// The error banner's text.
+    #[must_use]
+    pub fn error(&self) -> Option<&str> {
+        self.error.as_deref()
+    }
+
+    /// Draws the whole window. eframe calls this through [`eframe::App::ui`]; tests call it
+    /// from an `egui_kittest` harness.
+    pub fn show(&mut self, ui: &mut Ui) {
+        let started = Instant::now();
+        let context = ui.ctx().clone();
+        if !self.repaint_sent {
+            self.worker.send(Command::SetRepaint(context.clone()));
+            self.repaint_sent = true;
+        }
+        // Count painted frames, not passes: egui may run a second pass of a frame after a
+        // layout change, and that pass paints nothing of its own.
+        if context.current_pass_index() == 0 {
+            self.ui_frames_per_second = self.frame_rate.tick();
+        }
+        self.log_frame_rate();
+        self.receive(&context);
+
+        let mut actions = Vec::new();
+        self.shortcuts(&context, &mut actions);
+        self.dropped_files(&context, &mut actions);
+
+        let scene = self.scene.clone();
+        let frame = self.frame.clone();
+        egui::Panel::top("toolbar").show(ui, |ui| {
+            ui.add_space(2.0);
+            toolbar_ui(ui, &mut self.state, scene.as_deref(), &mut actions);
+            ui.add_space(1.0);
+        });
+        egui::Panel::bottom("status").show(ui, |ui| {
+            status_bar_ui(ui, self.message.as_deref(), frame.as_deref(), self.ui_frames_per_second);
+        });
+        egui::Panel::left("settings").resizable(true).default_size(345.0).min_size(260.0).max_size(520.0).show(
+            ui,
+            |ui| {
+                settings_panel_ui(ui, &mut self.state, scene.as_deref(), frame.as_deref(), &mut actions);
+            },
+        );
+        egui::Panel::right("statistics").resizable(true).default_size(440.0).min_size(320.0).max_size(760.0).show(
+            ui,
+            |ui| {
+                ui.add_space(4.0);
+                ui.label(RichText::new("Statistics").strong());
+                stats_panel_ui(ui, frame.as_deref());
+                ui.separator();
+                plot_panel_ui(ui, &mut self.state, frame.as_deref(), &mut actions);
+            },
+        );
+        egui::CentralPanel::default().show(ui, |ui| {
+            if let Some(error) = &self.error {
+                error_banner_ui(ui, error, &mut actions);
+            }
+            match &frame {
+                Some(frame) if !self.textures.is_empty() => {
+                    image_view_ui(ui, &self.textures, frame, &mut self.state, &mut actions)
+                }
+                _ => {
+                    ui.centered_and_justified(|ui| {
+                        ui.label(RichText::new("Drop a scene (.toml or .obj) here, or open one on the left.").weak());
+                    });
+                }
+            }
+            if context.input(|input| !input.raw.hovered_files.is_empty()) {
+                let rect = ui.max_rect();
+                ui.painter().rect_filled(rect, 0.0, Color32::from_black_alpha(160));
+                ui.painter().text(
+                    rect.center(),
+                    egui::Align2::CENTER_CENTER,
+                    "Drop: .toml/.obj opens a scene, .exr becomes the reference",
+                    egui::FontId::proportional(18.0),
+                    Color32::WHITE,
+                );
+            }
+        });
+
+        self.apply(actions);
+        self.sync();
+        self.screenshot_step(&context);
+        if self.options.continuous {
+            context.request_repaint();
+        }
+        self.frame_rate.busy += started.elapsed();
+        self.frame_rate.busy_frames += 1;
+    }
+
+    fn receive(&mut self, context: &egui::Context) {
+        for event in self.worker.events() {
+            match event {
+                WorkerEvent::SceneLoaded(info) => self.adopt_scene(info),
+                WorkerEvent::SceneFailed(message) => {
+                    let kept = if self.scene.is_some() { " (the previous scene stays)" } else { "" };
+                    self.error = Some(format!("Cannot open scene: {message}{kept}"));
+                    if let Some(screenshot) = &self.screenshot {
+                        self.finish(
+                            context,
+                            Err(format!("{message}; no screenshot written to {}", screenshot.request.path.display())),
+                        );
+                    }
+                }
+                WorkerEvent::Saved(paths) => {
+                    let names: Vec<String> = paths.iter().map(|path| path.display().to_string()).collect();
+                    self.message = Some(format!("Saved {}", names.join(", ")));
+                }
+                WorkerEvent::ReferenceSet(name) => self.message = Some(format!("Reference: {name}")),
+                WorkerEvent::Failed(message) => self.error = Some(message),
+            }
+        }
+        let Some(frame) = self.worker.latest() else { return };
+        if frame.serial == self.uploaded_serial {
+            return;
+        }
+        self.uploaded_serial = frame.serial;
+        let options = TextureOptions {
+            magnification: TextureFilter::Nearest,
+            minification: TextureFilter::Linear,
+            ..TextureOptions::NEAREST
+        };
+        self.textures.truncate(frame.lanes.len());
+        for (index, lane) in frame.lanes.iter().enumerate() {
+            match self.textures.get_mut(index) {
+                Some(texture) => texture.set(Arc::clone(&lane.image), options),
+                None => {
+                    self.textures.push(context.load_texture(format!("lane-{index}"), Arc::clone(&lane.image), options))
+                }
+            }
+        }
+        self.frame = Some(frame);
+    }
+
+    fn adopt_scene(&mut self, info: Arc<SceneInfo>) {
+        self.scenes_loaded += 1;
+        for state in [&mut self.state, &mut self.sent] {
+            state.settings[LANE_A] = info.settings;
+            state.settings[LANE_B] = info.settings_b.unwrap_or_else(|| counterpart(&info.settings, &info.summary));
+            state.compare = info.settings_b.is_some();
+            state.seed = info.seed;
+        }
+        if self.scenes_loaded > 1 || self.options.exposure.is_none() {
+            if let Some(exposure) = info.exposure {
+                self.state.display.exposure = exposure;
+            }
+        }
+        self.state.open_path = info.path.display().to_string();
+        self.state.hidden_curves.clear();
+        if let Some(stem) = info.path.file_stem() {
+            self.state.save_stem = stem.to_string_lossy().into_owned();
+        }
+        self.error = None;
+        self.message = Some(format!("Opened {}", info.path.display()));
+        self.scene = Some(info);
+    }
+
+    fn shortcuts(&mut self, context: &egui::Context, actions: &mut Vec<Action>) {
+        if context.egui_wants_keyboard_input() {
+            return;
+        }
+        context.input(|input| {
+            if input.key_pressed(Key::Space) {
+                self.state.paused = !self.state.paused;
+            }
+            if input.key_pressed(Key::R) {
+                actions.push(Action::Reset);
+            }
+            if input.key_pressed(Key::C) {
+                if let Some(scene) = &self.scene {
+                    let compare = !self.state.compare;
+                    set_compare(&mut self.state, compare, &scene.summary);
+                }
+            }
+            let keys = [Key::Num1, Key::Num2, Key::Num3, Key::Num4, Key::Num5];
+            for (key, mode) in keys.into_iter().zip(DisplayMode::ALL) {
+                if input.key_pressed(key) {
+                    self.state.display.mode = mode;
+                }
+            }
+        });
+    }
+
+    fn dropped_files(&self, context: &egui::Context, actions: &mut Vec<Action>) {
+        let dropped: Vec<PathBuf> =
+            context.input(|input| input.raw.dropped_files.iter().map(|file| file.path().to_path_buf()).collect());
+        for path in dropped {
+            let is_exr = path.extension().is_some_and(|extension| extension.eq_ignore_ascii_case("exr"));
+            actions.push(if is_exr { Action::LoadReference(path) } else { Action::OpenScene(path) });
+        }
+    }
+
+    fn apply(&mut self, actions: Vec<Action>) {
+        for action in actions {
+            match action {
+                Action::Reset => self.worker.send(Command::Reset),
+                Action::OpenScene(path) => self.open(path),
+                Action::ReloadScene => {
+                    if let Some(scene) = &self.scene {
+                        let path = scene.path.clone();
+                        self.open(path);
+                    }
+                }
+                Action::Save(format) => self.worker.send(Command::Save {
+                    stem: PathBuf::from(self.state.save_stem.trim()),
+                    format,
+                    exposure: self.state.display.exposure,
+                }),
+                Action::LoadReference(path) => {
+                    self.state.reference_path = path.display().to_string();
+                    self.worker.send(Command::LoadReference(path));
+                }
+                Action::ReferenceFromLane(lane) => self.worker.send(Command::ReferenceFromLane(lane)),
+                Action::ClearReference => self.worker.send(Command::ClearReference),
+                Action::ClearCurves => {
+                    self.state.hidden_curves.clear();
+                    self.worker.send(Command::ClearCurves);
+                }
+                // A screenshot shows no tooltip wherever the pointer happens to be.
+                Action::Probe(_) if self.screenshot.is_some() => {}
+                Action::Probe(probe) => self.worker.send(Command::Probe(probe)),
+                Action::DismissError => self.error = None,
+            }
+        }
+    }
+
+    fn open(&mut self, path: PathBuf) {
+        self.message = Some(format!("Opening {}…", path.display()));
+        self.worker.send(Command::OpenScene(SceneRequest { path, size: self.options.size, ..SceneRequest::default() }));
+    }
+
+    /// Tells the worker what changed in the state since the last frame. Settings that do not
+    /// validate are held back (the panel shows why).
+    fn sync(&mut self) {
+        let (state, sent) = (&self.state, &mut self.sent);
+        if state.display != sent.display {
+            self.worker.send(Command::SetDisplay(state.display));
+        }
+        if state.target_spp != sent.target_spp {
+            self.worker.send(Command::SetTargetSpp(state.target_spp));
+        }
+        if state.paused != sent.paused {
+            self.worker.send(Command::SetPaused(state.paused));
+        }
+        if state.seed != sent.seed {
+            self.worker.send(Command::SetSeed(state.seed));
+        }
+        let valid = |lane: usize| state.settings[lane].validate().is_ok();
+        if state.compare != sent.compare && (!state.compare || valid(LANE_B)) {
+            self.worker.send(Command::SetCompare(state.compare.then_some(state.settings[LANE_B])));
+            sent.compare = state.compare;
+            sent.settings[LANE_B] = state.settings[LANE_B];
+        }
+        for lane in [LANE_A, LANE_B] {
+            if state.settings[lane] != sent.settings[lane] && valid(lane) {
+                if lane == LANE_A || state.compare {
+                    self.worker.send(Command::Configure { lane, settings: state.settings[lane] });
+                }
+                sent.settings[lane] = state.settings[lane];
+            }
+        }
+        let (settings, compare) = (sent.settings, sent.compare);
+        *sent = state.clone();
+        sent.settings = settings;
+        sent.compare = compare;
+    }
+
+    fn log_frame_rate(&mut self) {
+        if !self.options.log_fps {
+            return;
+        }
+        let now = Instant::now();
+        if self.frame_rate.last_log.is_some_and(|last| now.duration_since(last) < Duration::from_secs(1)) {
+            return;
+        }
+        self.frame_rate.last_log = Some(now);
+        let (spp, passes, rate) = self.frame.as_ref().map_or((0, 0.0, 0.0), |frame| {
+            let rate: f64 = frame.lanes.iter().map(|lane| lane.stats.samples_per_second()).sum::<f64>()
+                / frame.lanes.len().max(1) as f64;
+            (frame.lanes.iter().map(|lane| lane.stats.spp).min().unwrap_or(0), frame.passes_per_second, rate)
+        });
+        let total_samples = |frame: &Frame| frame.lanes.iter().map(|lane| lane.stats.samples).sum::<u64>();
+        let wall_rate = match (self.frame.as_deref(), self.frame_rate.run_start) {
+            (Some(frame), Some((start, curve, samples)))
+                if frame.lanes.first().is_some_and(|lane| lane.curve == curve) =>
+            {
+                (total_samples(frame) - samples) as f64 / now.duration_since(start).as_secs_f64()
+            }
+            (Some(frame), _) => {
+                if let Some(lane) = frame.lanes.first().filter(|lane| lane.stats.spp > 0) {
+                    self.frame_rate.run_start = Some((now, lane.curve, total_samples(frame)));
+                }
+                0.0
+            }
+            (None, _) => 0.0,
+        };
+        let build_ms = 1e3 * self.frame_rate.busy.as_secs_f64() / f64::from(self.frame_rate.busy_frames.max(1));
+        self.frame_rate.busy = Duration::ZERO;
+        self.frame_rate.busy_frames = 0;
+        eprintln!(
+            "pathlab-viewer: UI {:.0} frames/s ({build_ms:.1} ms to build a frame), worker {passes:.0} passes/s, {spp} spp, {:.3} M samples/s of render time, {:.3} M samples/s of wall time",
+            self.ui_frames_per_second,
+            rate / 1e6,
+            wall_rate / 1e6
+        );
+    }
+
+    fn screenshot_step(&mut self, context: &egui::Context) {
+        let Some(screenshot) = &mut self.screenshot else { return };
+        let captured = screenshot.image.lock().unwrap_or_else(PoisonError::into_inner).take();
+        if let Some(image) = captured {
+            let path = screenshot.request.path.clone();
+            let [width, height] = image.size;
+            let rgba: Vec<u8> = image.pixels.iter().flat_map(|pixel| pixel.to_srgba_unmultiplied()).collect();
+            let result = write_rgba_png(&path, width as u32, height as u32, rgba)
+                .map(|()| {
+                    let figures: Vec<String> = self
+                        .frame
+                        .iter()
+                        .flat_map(|frame| frame.lanes.iter())
+                        .map(|lane| {
+                            format!(
+                                "{}: {} spp, estimated RMSE {:.4e}, {:.3} M samples/s",
+                                lane.label,
+                                lane.stats.spp,
+                                lane.stats.estimated_rmse,
+                                lane.stats.samples_per_second() / 1e6
+                            )
+                        })
+                        .collect();
+                    format!("wrote {} ({width}x{height}); {}", path.display(), figures.join("; "))
+                })
+                .map_err(|error| format!("{error:#}"));
+            self.finish(context, result);
+            return;
+        }
+        if screenshot.requested {
+            context.request_repaint();
+            return;
+        }
+        let done = self.frame.as_ref().is_some_and(|frame| {
+            frame.status == WorkerStatus::TargetReached
+                && frame.lanes.iter().all(|lane| lane.stats.spp >= screenshot.request.after_spp)
+                && frame.serial == self.uploaded_serial
+        });
+        if done {
+            screenshot.ready_frames += 1;
+        }
+        // A few frames for the plot's bounds and the panels' sizes to settle.
+        if screenshot.ready_frames >= 4 {
+            screenshot.requested = true;
+            let slot = Arc::clone(&screenshot.image);
+            let waker = context.clone();
+            context.request_screenshot(move |image| {
+                *slot.lock().unwrap_or_else(PoisonError::into_inner) = Some(image);
+                waker.request_repaint();
+            });
+        }
+        // Until the target is reached the worker's frames drive the redraws, as without a
+        // screenshot; then keep drawing until the screenshot is taken.
+        if done {
+            context.request_repaint();
+        }
+    }
+
+    fn finish(&mut self, context: &egui::Context, result: Result<String, String>) {
+        *self.outcome.lock().unwrap_or_else(PoisonError::into_inner) = Some(result);
+        self.screenshot = None;
+        context.send_viewport_cmd(ViewportCommand::Close);
+    }
+}
+
+impl eframe::App for ViewerApp {
+    fn ui(&mut self, ui: &mut Ui, _frame: &mut eframe::Frame) {
+        self.show(ui);
+    }
+}
+
+fn error_banner_ui(ui: &mut Ui, error: &str, actions: &mut Vec<Action>) {
+    egui::Frame::new()
+        .fill(ui.visuals().error_fg_color.gamma_multiply(0.25))
+        .stroke(egui::Stroke::new(1.0, ui.visuals().error_fg_color))
+        .corner_radius(4.0)
+        .inner_margin(6.0)
+        .show(ui, |ui| {
+            ui.horizontal(|ui| {
+                ui.add(egui::Label::new(RichText::new(error).color(Color32::WHITE)).wrap());
+                ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                    if ui.small_button("Dismiss").on_hover_text("Hide this message").clicked() {
+                        actions.push(Action::DismissError);
+                    }
+                });
+            });
+        });
+    ui.add_space(4.0);
+}

@@ -1,0 +1,223 @@
+//! `pathlab-viewer [SCENE] [options]`: the interactive viewer. See `--help`.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use pathlab_viewer::app::{ScreenshotRequest, ViewerApp, ViewerOptions};
+use pathlab_viewer::display::DisplayMode;
+
+const HELP: &str = "\
+pathlab-viewer: watch a path-traced image converge beside its live variance statistics,
+switch strategies while it runs, and compare two estimators side by side.
+
+Usage: pathlab-viewer [SCENE] [options]
+
+  SCENE                       scene file (.toml) or bare .obj [default: the bundled Cornell box]
+  --a SETTINGS                settings of A over the scene file's, e.g. direct=mis,heuristic=balance
+  --b SETTINGS                settings of B over A's, e.g. direct=light (starts A/B mode)
+  --compare                   start in A/B mode (B: light sampling against MIS)
+  --display MODE              radiance, std-error, rel-variance, light-weight or nan
+  --exposure STOPS            exposure of the radiance display
+  --size WxH                  render size instead of the scene file's
+  --spp N                     stop at N samples per pixel
+  --threads N                 render threads [default: one per core]
+  --nice N                    nice value of the render threads, 0-19 [default: 10: the UI first]
+  --window WxH                window size in points [default: 1280x800]
+  --screenshot FILE.png       save a screenshot of the window and exit ...
+  --screenshot-after-spp N    ... once every configuration has N samples per pixel [default: 64]
+  --log-fps                   print the UI frame rate and the render pass rate every second
+  --continuous                redraw every frame, not only on change (to measure the frame rate)
+  --preview-hz N              refresh the image at most N times a second while rendering [default: 30];
+                              with a software rasterizer each refresh takes CPU from the render
+  -h, --help                  this text
+
+SETTINGS keys, as in `pathlab render`: direct, indirect, heuristic, beta, cutoff-alpha,
+light-pick, max-depth, rr, rr-depth, rr-prob.";
+
+struct Arguments {
+    options: ViewerOptions,
+    window: (f32, f32),
+}
+
+fn parse_size(text: &str, flag: &str) -> Result<(u32, u32), String> {
+    let (width, height) = text.split_once(['x', 'X']).ok_or_else(|| format!("{flag} expects WxH, got `{text}`"))?;
+    let parse = |value: &str| value.trim().parse::<u32>().ok().filter(|&value| value > 0);
+    match (parse(width), parse(height)) {
+        (Some(width), Some(height)) => Ok((width, height)),
+        _ => Err(format!("{flag} expects two positive whole numbers WxH, got `{text}`")),
+    }
+}
+
+fn parse_arguments(arguments: impl Iterator<Item = String>) -> Result<Option<Arguments>, String> {
+    let mut options = ViewerOptions { nice: 10, ..ViewerOptions::default() };
+    let mut window = (1280.0, 800.0);
+    let mut screenshot: Option<PathBuf> = None;
+    let mut after_spp: Option<u32> = None;
+    let mut arguments = arguments.peekable();
+    while let Some(argument) = arguments.next() {
+        let (flag, inline) = match argument.split_once('=') {
+            Some((flag, value)) if flag.starts_with("--") => (flag.to_string(), Some(value.to_string())),
+            _ => (argument.clone(), None),
+        };
+        let mut value = || inline.clone().or_else(|| arguments.next()).ok_or_else(|| format!("{flag} needs a value"));
+        let count =
+            |text: String| text.parse::<u32>().map_err(|_| format!("{flag} expects a whole number, got `{text}`"));
+        match flag.as_str() {
+            "-h" | "--help" => {
+                println!("{HELP}");
+                return Ok(None);
+            }
+            "--a" => options.a_spec = Some(value()?),
+            "--b" => options.b_spec = Some(value()?),
+            "--compare" => options.compare = true,
+            "--display" => {
+                let text = value()?;
+                options.display = match text.as_str() {
+                    "radiance" => DisplayMode::Radiance,
+                    "std-error" => DisplayMode::StdError,
+                    "rel-variance" => DisplayMode::RelativeVariance,
+                    "light-weight" => DisplayMode::LightWeight,
+                    "nan" => DisplayMode::NonFinite,
+                    _ => {
+                        return Err(format!(
+                            "--display: `{text}` is not one of radiance, std-error, rel-variance, light-weight, nan"
+                        ))
+                    }
+                };
+            }
+            "--exposure" => {
+                let text = value()?;
+                let exposure: f32 = text.parse().map_err(|_| format!("--exposure expects a number, got `{text}`"))?;
+                options.exposure = Some(exposure);
+            }
+            "--size" => options.size = Some(parse_size(&value()?, "--size")?),
+            "--window" => {
+                let (width, height) = parse_size(&value()?, "--window")?;
+                window = (width as f32, height as f32);
+            }
+            "--spp" => options.target_spp = count(value()?)?,
+            "--threads" => options.threads = count(value()?)? as usize,
+            "--nice" => options.nice = count(value()?)?.min(19) as i32,
+            "--screenshot" => screenshot = Some(PathBuf::from(value()?)),
+            "--screenshot-after-spp" => after_spp = Some(count(value()?)?.max(1)),
+            "--log-fps" => options.log_fps = true,
+            "--continuous" => options.continuous = true,
+            "--preview-hz" => {
+                let text = value()?;
+                options.preview_hz = text
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|hz| *hz > 0.0 && hz.is_finite())
+                    .ok_or_else(|| format!("--preview-hz expects a positive number, got `{text}`"))?;
+            }
+            _ if flag.starts_with('-') && flag.len() > 1 => return Err(format!("unknown option {flag}; see --help")),
+            _ if options.scene.is_none() => options.scene = Some(PathBuf::from(argument)),
+            _ => return Err(format!("unexpected argument `{argument}`: one scene at a time")),
+        }
+    }
+    match (screenshot, after_spp) {
+        (Some(path), after_spp) => {
+            options.screenshot = Some(ScreenshotRequest { path, after_spp: after_spp.unwrap_or(64) })
+        }
+        (None, Some(_)) => return Err("--screenshot-after-spp needs --screenshot FILE.png".into()),
+        (None, None) => {}
+    }
+    if options.scene.is_none() {
+        options.scene = Some(pathlab_viewer::default_scene());
+    }
+    Ok(Some(Arguments { options, window }))
+}
+
+fn app_logs_frame_rate(app: &ViewerApp) -> bool {
+    app.options().log_fps
+}
+
+fn main() -> ExitCode {
+    let arguments = match parse_arguments(std::env::args().skip(1)) {
+        Ok(Some(arguments)) => arguments,
+        Ok(None) => return ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("error: {message}");
+            return ExitCode::from(2);
+        }
+    };
+    let screenshot_mode = arguments.options.screenshot.is_some();
+    let app = match ViewerApp::new(arguments.options) {
+        Ok(app) => app,
+        Err(error) => {
+            eprintln!("error: cannot start the render thread: {error:#}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let outcome = app.outcome();
+    let native_options = eframe::NativeOptions {
+        renderer: eframe::Renderer::Wgpu,
+        viewport: egui::ViewportBuilder::default()
+            .with_title("pathlab viewer")
+            .with_inner_size([arguments.window.0, arguments.window.1])
+            .with_min_inner_size([900.0, 560.0])
+            .with_drag_and_drop(true),
+        ..Default::default()
+    };
+    let log_fps = app_logs_frame_rate(&app);
+    let result = eframe::run_native(
+        "pathlab-viewer",
+        native_options,
+        Box::new(move |creation| {
+            if log_fps {
+                if let Some(render_state) = &creation.wgpu_render_state {
+                    let info = render_state.adapter.get_info();
+                    eprintln!("pathlab-viewer: drawing with {} ({:?}, {})", info.name, info.backend, info.driver_info);
+                }
+            }
+            Ok(Box::new(app))
+        }),
+    );
+    if let Err(error) = result {
+        eprintln!(
+            "error: pathlab-viewer needs a display (X11 or Wayland) with a GPU or Mesa's software renderer, and could not open one ({error}); use `pathlab render` to render without a display."
+        );
+        return ExitCode::FAILURE;
+    }
+    let outcome = outcome.lock().unwrap_or_else(std::sync::PoisonError::into_inner).take();
+    match (screenshot_mode, outcome) {
+        (_, Some(Ok(message))) => {
+            eprintln!("pathlab-viewer: {message}");
+            ExitCode::SUCCESS
+        }
+        (_, Some(Err(message))) => {
+            eprintln!("error: {message}");
+            ExitCode::FAILURE
+        }
+        (true, None) => {
+            eprintln!("error: the window closed before the screenshot was taken");
+            ExitCode::FAILURE
+        }
+        (false, None) => ExitCode::SUCCESS,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Option<Arguments>, String> {
+        parse_arguments(text.split_whitespace().map(String::from))
+    }
+
+    #[test]
+    fn screenshot_flags() {
+        let arguments =
+            parse("scene.toml --screenshot out.png --screenshot-after-spp 8 --b direct=light").ok().flatten();
+        let options = arguments.map(|arguments| arguments.options);
+        let options = options.as_ref();
+        assert_eq!(
+            options.and_then(|options| options.screenshot.clone()),
+            Some(ScreenshotRequest { path: "out.png".into(), after_spp: 8 })
+        );
+        assert_eq!(options.and_then(|options| options.scene.clone()), Some(PathBuf::from("scene.toml")));
+        assert!(parse("--screenshot-after-spp 8").is_err());
+        assert!(parse("--size 0x4").is_err());
+        assert!(parse("--bogus").is_err());
+    }
+}

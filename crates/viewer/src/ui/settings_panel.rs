@@ -1,0 +1,348 @@
+//! The side panel: the scene, the estimator of A (and B), the sampler, the reference and saving.
+//! Built from the same enums as the command line, and showing only what applies to the scene: no
+//! light-sampling choice without emitters, no heuristic where MIS has nothing to weigh.
+
+use egui::{Color32, DragValue, RichText, Slider, TextEdit, Ui};
+use pathlab_render::heuristic::Heuristic;
+use pathlab_render::scene::SceneSummary;
+use pathlab_render::settings::RenderSettings;
+use pathlab_render::strategy::{DirectStrategy, IndirectStrategy, LightPick, RouletteMode};
+
+use crate::config::counterpart;
+use crate::image_io::ImageFormat;
+use crate::state::UiState;
+use crate::ui::{curve_color, lane_badge, Action};
+use crate::worker::{Frame, SceneInfo, LANE_A, LANE_B};
+
+/// Draws the side panel's contents.
+pub fn settings_panel_ui(
+    ui: &mut Ui,
+    state: &mut UiState,
+    scene: Option<&SceneInfo>,
+    frame: Option<&Frame>,
+    actions: &mut Vec<Action>,
+) {
+    egui::ScrollArea::vertical().auto_shrink([false, false]).show(ui, |ui| {
+        scene_section(ui, state, scene, actions);
+        let Some(scene) = scene else { return };
+        ui.separator();
+        for lane in [LANE_A, LANE_B] {
+            if lane == LANE_B && !state.compare {
+                continue;
+            }
+            let color =
+                frame.and_then(|frame| frame.lanes.get(lane)).map_or(Color32::GRAY, |lane| curve_color(lane.curve));
+            ui.horizontal(|ui| {
+                lane_badge(ui, lane, color);
+                ui.label(RichText::new("Configuration").strong());
+                if lane == LANE_B {
+                    ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                        if ui.small_button("B = A").on_hover_text("Copy A's settings to B").clicked() {
+                            state.settings[LANE_B] = state.settings[LANE_A];
+                        }
+                        if ui.small_button("Swap").on_hover_text("Swap the settings of A and B").clicked() {
+                            state.settings.swap(LANE_A, LANE_B);
+                        }
+                    });
+                }
+            });
+            let salt = if lane == LANE_A { "settings-a" } else { "settings-b" };
+            configuration_ui(ui, salt, &mut state.settings[lane], &scene.summary);
+            ui.add_space(6.0);
+        }
+        let mut compare = state.compare;
+        if ui
+            .checkbox(&mut compare, "A/B compare")
+            .on_hover_text(
+                "Split the image: A on the left, B on the right, rendered alternately with equal sample counts (C)",
+            )
+            .changed()
+        {
+            set_compare(state, compare, &scene.summary);
+        }
+        ui.separator();
+        sampler_section(ui, state);
+        ui.separator();
+        reference_section(ui, state, frame, actions);
+        ui.separator();
+        save_section(ui, state, actions);
+    });
+}
+
+/// Turns A/B mode on (B starts as the counterpart of A) or off.
+pub fn set_compare(state: &mut UiState, compare: bool, summary: &SceneSummary) {
+    if compare && !state.compare {
+        state.settings[LANE_B] = counterpart(&state.settings[LANE_A], summary);
+    }
+    state.compare = compare;
+}
+
+fn scene_section(ui: &mut Ui, state: &mut UiState, scene: Option<&SceneInfo>, actions: &mut Vec<Action>) {
+    ui.label(RichText::new("Scene").strong());
+    match scene {
+        Some(scene) => {
+            let name = scene
+                .path
+                .file_name()
+                .map_or_else(|| scene.path.display().to_string(), |name| name.to_string_lossy().into_owned());
+            ui.label(RichText::new(name).monospace()).on_hover_text(scene.path.display().to_string());
+            let summary = &scene.summary;
+            ui.label(
+                RichText::new(format!(
+                    "{} triangles · {} emitters · {}×{}",
+                    summary.triangles, summary.emitters, scene.width, scene.height
+                ))
+                .small(),
+            );
+            let kinds: Vec<String> =
+                summary.material_kinds.iter().map(|kind| format!("{kind:?}").to_lowercase()).collect();
+            ui.label(RichText::new(format!("materials: {}", kinds.join(", "))).small());
+            for warning in &scene.warnings {
+                ui.label(RichText::new(format!("warning: {warning}")).small().color(ui.visuals().warn_fg_color));
+            }
+        }
+        None => {
+            ui.label(RichText::new("No scene loaded.").italics());
+        }
+    }
+    right_to_left_row(ui, |ui| {
+        if ui
+            .add_enabled(scene.is_some(), egui::Button::new("Reload"))
+            .on_hover_text("Open the scene file again")
+            .clicked()
+        {
+            actions.push(Action::ReloadScene);
+        }
+        let open = ui.button("Open").clicked();
+        let edit = ui.add(
+            TextEdit::singleline(&mut state.open_path)
+                .hint_text("scene .toml or .obj (or drop a file)")
+                .desired_width(ui.available_width()),
+        );
+        let enter = edit.lost_focus() && ui.input(|input| input.key_pressed(egui::Key::Enter));
+        if (open || enter) && !state.open_path.trim().is_empty() {
+            actions.push(Action::OpenScene(state.open_path.trim().into()));
+        }
+    });
+}
+
+/// A row one widget high, filled from the right: buttons first, then a text field that takes
+/// what is left (a field sized from the available width would feed back into the panel's width).
+fn right_to_left_row(ui: &mut Ui, add_contents: impl FnOnce(&mut Ui)) {
+    let size = egui::vec2(ui.available_width(), ui.spacing().interact_size.y);
+    ui.allocate_ui_with_layout(size, egui::Layout::right_to_left(egui::Align::Center), add_contents);
+}
+
+/// The controls of one configuration. `salt` keeps A's and B's widgets apart.
+pub fn configuration_ui(ui: &mut Ui, salt: &str, settings: &mut RenderSettings, summary: &SceneSummary) {
+    egui::Grid::new(salt).num_columns(2).spacing([8.0, 5.0]).show(ui, |ui| {
+        if summary.direct_strategies.len() > 1 {
+            ui.label("Direct light");
+            ui.horizontal_wrapped(|ui| {
+                for strategy in summary.direct_strategies.iter().copied() {
+                    ui.selectable_value(&mut settings.direct, strategy, strategy.name())
+                        .on_hover_text(direct_help(strategy));
+                }
+            });
+            ui.end_row();
+        }
+        if settings.direct == DirectStrategy::Mis && summary.heuristics_apply {
+            ui.label("MIS heuristic");
+            ui.horizontal_wrapped(|ui| {
+                for heuristic in Heuristic::ALL {
+                    ui.selectable_value(&mut settings.mis.heuristic, heuristic, heuristic.name())
+                        .on_hover_text(heuristic_help(heuristic));
+                }
+            });
+            ui.end_row();
+            match settings.mis.heuristic {
+                Heuristic::Power => {
+                    ui.label("beta");
+                    ui.add(Slider::new(&mut settings.mis.beta, 0.0..=8.0).step_by(0.25).text("exponent"))
+                        .on_hover_text("Exponent of the power heuristic; 2 is Veach's recommendation, 1 is balance");
+                    ui.end_row();
+                }
+                Heuristic::Cutoff => {
+                    ui.label("alpha");
+                    ui.add(Slider::new(&mut settings.mis.cutoff_alpha, 0.0..=1.0).step_by(0.01).text("cutoff"))
+                        .on_hover_text("Strategies below alpha times the largest pdf get no weight");
+                    ui.end_row();
+                }
+                _ => {}
+            }
+        }
+        if settings.direct.samples_lights() && summary.emitters > 0 {
+            ui.label("Light pick");
+            ui.horizontal(|ui| {
+                for pick in LightPick::ALL {
+                    ui.selectable_value(&mut settings.light_pick, pick, pick.name()).on_hover_text(match pick {
+                        LightPick::Area => "Uniformly by area over all emitters",
+                        LightPick::Power => "In proportion to emitted power (area × luminance)",
+                    });
+                }
+            });
+            ui.end_row();
+        }
+        if summary.indirect_strategies.len() > 1 {
+            ui.label("Continuation");
+            ui.horizontal(|ui| {
+                for strategy in summary.indirect_strategies.iter().copied() {
+                    ui.selectable_value(&mut settings.indirect, strategy, strategy.name())
+                        .on_hover_text(match strategy {
+                        IndirectStrategy::Brdf if summary.has_phong => {
+                            "Importance-sample the BRDF: the lobe mixture of each Phong material, cosine for Lambertian"
+                        }
+                        IndirectStrategy::Brdf => "Importance-sample the BRDF (cosine for Lambertian)",
+                        IndirectStrategy::Cosine => "Cosine-weighted hemisphere",
+                        IndirectStrategy::Uniform => "Uniform hemisphere in solid angle",
+                    });
+                }
+            });
+            ui.end_row();
+        }
+        let label = ui.label("Max depth");
+        ui.add(DragValue::new(&mut settings.max_depth).range(0..=256).speed(0.1).custom_formatter(|value, _| {
+            if value < 0.5 {
+                "unlimited".into()
+            } else {
+                format!("{value:.0}")
+            }
+        }))
+        .labelled_by(label.id)
+        .on_hover_text("Path segments including the camera ray: 1 shows emitters, 2 adds direct light; 0 is unlimited");
+        ui.end_row();
+        ui.label("Roulette");
+        ui.horizontal(|ui| {
+            for mode in RouletteMode::ALL {
+                ui.selectable_value(&mut settings.roulette.mode, mode, mode.name()).on_hover_text(match mode {
+                    RouletteMode::Off => "Never end paths at random (only max depth ends them)",
+                    RouletteMode::Fixed => "A fixed survival probability after the start depth",
+                    RouletteMode::Throughput => {
+                        "Survival min(max throughput channel, 0.95), as in Mitsuba 3 and pbrt-v4"
+                    }
+                });
+            }
+        });
+        ui.end_row();
+        if settings.roulette.mode != RouletteMode::Off {
+            let label = ui.label("RR from depth");
+            ui.add(DragValue::new(&mut settings.roulette.start_depth).range(1..=64).speed(0.1)).labelled_by(label.id);
+            ui.end_row();
+        }
+        if settings.roulette.mode == RouletteMode::Fixed {
+            ui.label("Survival");
+            ui.add(
+                Slider::new(&mut settings.roulette.survival_probability, 0.05..=1.0).step_by(0.05).text("probability"),
+            );
+            ui.end_row();
+        }
+    });
+    if summary.direct_strategies.len() == 1 {
+        let reason = if summary.emitters == 0 { "no emitters" } else { "only mirrors" };
+        ui.label(
+            RichText::new(format!("Light sampling does not apply ({reason}): direct light by BRDF sampling only."))
+                .small()
+                .weak(),
+        );
+    }
+    if let Err(error) = settings.validate() {
+        ui.label(RichText::new(error.to_string()).color(ui.visuals().error_fg_color));
+    }
+}
+
+fn sampler_section(ui: &mut Ui, state: &mut UiState) {
+    egui::Grid::new("sampler").num_columns(2).spacing([8.0, 5.0]).show(ui, |ui| {
+        let label = ui.label("Seed");
+        ui.horizontal(|ui| {
+            ui.add(DragValue::new(&mut state.seed).speed(0.2)).labelled_by(label.id);
+            if ui.small_button("next").on_hover_text("Seed + 1: an independent render of the same settings").clicked() {
+                state.seed = state.seed.wrapping_add(1);
+            }
+        });
+        ui.end_row();
+        let label = ui.label("Stop at");
+        ui.add(
+            DragValue::new(&mut state.target_spp)
+                .range(0..=1_000_000)
+                .speed(1.0)
+                .custom_formatter(|value, _| if value < 0.5 { "never".into() } else { format!("{value:.0} spp") })
+                .custom_parser(|text| {
+                    let text = text.trim().trim_end_matches("spp").trim();
+                    if text == "never" {
+                        Some(0.0)
+                    } else {
+                        text.parse().ok()
+                    }
+                }),
+        )
+        .labelled_by(label.id)
+        .on_hover_text("Pause when every configuration has this many samples per pixel");
+        ui.end_row();
+    });
+}
+
+fn reference_section(ui: &mut Ui, state: &mut UiState, frame: Option<&Frame>, actions: &mut Vec<Action>) {
+    ui.label(RichText::new("Reference").strong());
+    match frame.and_then(|frame| frame.reference.as_deref()) {
+        Some(name) => {
+            ui.label(RichText::new(name).small().monospace());
+        }
+        None => {
+            ui.label(RichText::new("none: the plot shows the film's own estimate of the RMSE").small().weak());
+        }
+    }
+    right_to_left_row(ui, |ui| {
+        let load = ui.button("Load").clicked();
+        ui.add(
+            TextEdit::singleline(&mut state.reference_path)
+                .hint_text("reference .exr")
+                .desired_width(ui.available_width()),
+        );
+        if load && !state.reference_path.trim().is_empty() {
+            actions.push(Action::LoadReference(state.reference_path.trim().into()));
+        }
+    });
+    ui.horizontal(|ui| {
+        if ui.button("Use A as reference").on_hover_text("Take A's current mean image as ground truth").clicked() {
+            actions.push(Action::ReferenceFromLane(LANE_A));
+        }
+        if ui.add_enabled(frame.is_some_and(|frame| frame.reference.is_some()), egui::Button::new("Clear")).clicked() {
+            actions.push(Action::ClearReference);
+        }
+    });
+}
+
+fn save_section(ui: &mut Ui, state: &mut UiState, actions: &mut Vec<Action>) {
+    ui.label(RichText::new("Save").strong());
+    ui.add(
+        TextEdit::singleline(&mut state.save_stem)
+            .hint_text("output path without extension")
+            .desired_width(ui.available_width()),
+    );
+    ui.horizontal(|ui| {
+        if ui.button("Save EXR").on_hover_text("Linear float RGB mean image (-a/-b suffixes in A/B mode)").clicked() {
+            actions.push(Action::Save(ImageFormat::Exr));
+        }
+        if ui.button("Save PNG").on_hover_text("sRGB after the exposure").clicked() {
+            actions.push(Action::Save(ImageFormat::Png));
+        }
+    });
+}
+
+const fn direct_help(strategy: DirectStrategy) -> &'static str {
+    match strategy {
+        DirectStrategy::Light => "Next-event estimation: sample a point on the luminaires and trace a shadow ray",
+        DirectStrategy::Brdf => "Only emission found by the continuation ray",
+        DirectStrategy::Mis => "Both, combined with the MIS heuristic",
+    }
+}
+
+const fn heuristic_help(heuristic: Heuristic) -> &'static str {
+    match heuristic {
+        Heuristic::Constant => "Equal shares (1/2 when both strategies can produce the sample)",
+        Heuristic::Balance => "p_this / (p_this + p_other): Veach's provably good default",
+        Heuristic::Power => "p^beta / (p^beta + q^beta); beta = 2 is Veach's recommendation",
+        Heuristic::Maximum => "All weight to the strategy with the larger pdf",
+        Heuristic::Cutoff => "Balance over the strategies whose pdf is at least alpha times the largest",
+    }
+}

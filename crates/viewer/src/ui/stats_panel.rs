@@ -1,0 +1,125 @@
+//! Live statistics of each configuration, from its film: samples per pixel, render time, rates,
+//! estimated (and true) RMSE, mean relative variance, efficiency, NaN/Inf caught; in A/B mode the
+//! ratio B/A and a one-line verdict.
+
+use egui::{Color32, RichText, Ui};
+
+use crate::stats::{format_rate, format_ratio, format_scientific, format_seconds, LaneStats};
+use crate::ui::{curve_color, lane_badge};
+use crate::worker::{Frame, WorkerStatus};
+
+/// Draws the statistics table.
+pub fn stats_panel_ui(ui: &mut Ui, frame: Option<&Frame>) {
+    let Some(frame) = frame.filter(|frame| !frame.lanes.is_empty()) else {
+        ui.label(RichText::new("No render yet.").italics());
+        return;
+    };
+    let compare = frame.lanes.len() == 2;
+    let stats: Vec<&LaneStats> = frame.lanes.iter().map(|lane| &lane.stats).collect();
+    let has_reference = stats.iter().any(|stats| stats.true_rmse.is_some());
+    egui::Grid::new("stats").num_columns(if compare { 4 } else { 2 }).striped(true).spacing([14.0, 3.0]).show(ui, |ui| {
+        if compare {
+            ui.label("");
+            for (index, lane) in frame.lanes.iter().enumerate() {
+                lane_badge(ui, index, curve_color(lane.curve));
+            }
+            ui.label(RichText::new("B/A").weak()).on_hover_text("B's figure over A's");
+            ui.end_row();
+        }
+        let row = |ui: &mut Ui, name: &str, help: &str, value: &dyn Fn(&LaneStats) -> String, ratio: Option<&dyn Fn(&LaneStats) -> f64>| {
+            ui.label(name).on_hover_text(help);
+            for stats in &stats {
+                ui.label(RichText::new(value(stats)).monospace());
+            }
+            if compare {
+                match ratio {
+                    Some(ratio) => ui.label(RichText::new(format_ratio(ratio(stats[1]) / ratio(stats[0]))).monospace().weak()),
+                    None => ui.label(""),
+                };
+            }
+            ui.end_row();
+        };
+        row(ui, "samples / pixel", "Samples per pixel accumulated in the film", &|stats| stats.spp.to_string(), None);
+        row(ui, "render time", "Seconds spent in render passes of this film", &|stats| format_seconds(stats.seconds), None);
+        row(
+            ui,
+            "samples / s",
+            "Camera paths per second of render time",
+            &|stats| format_rate(stats.samples_per_second()),
+            Some(&|stats| stats.samples_per_second()),
+        );
+        row(ui, "rays / s", "Rays (closest-hit and shadow) per second of render time", &|stats| format_rate(stats.rays_per_second()), Some(&|stats| stats.rays_per_second()));
+        row(
+            ui,
+            "estimated RMSE",
+            "sqrt(mean over pixels and channels of s²/n): the error the film measures in its own mean",
+            &|stats| format_scientific(stats.estimated_rmse),
+            Some(&|stats| stats.estimated_rmse),
+        );
+        if has_reference {
+            row(
+                ui,
+                "true RMSE",
+                "RMSE of the mean image against the reference",
+                &|stats| stats.true_rmse.map_or_else(|| "–".into(), format_scientific),
+                Some(&|stats| stats.true_rmse.unwrap_or(f64::NAN)),
+            );
+        }
+        row(
+            ui,
+            "mean rel. variance",
+            "Mean over lit pixels of the variance of the mean over the squared mean",
+            &|stats| format_scientific(stats.mean_relative_variance),
+            Some(&|stats| stats.mean_relative_variance),
+        );
+        row(
+            ui,
+            "efficiency",
+            "1 / (variance × time), with the variance the estimated MSE (RMSE²) and the time in seconds: higher is better",
+            &|stats| format_scientific(stats.efficiency()),
+            Some(&|stats| stats.efficiency()),
+        );
+        ui.label("NaN / Inf").on_hover_text("Samples that were NaN or infinite, dropped from the statistics");
+        for stats in &stats {
+            let text = RichText::new(stats.nonfinite.to_string()).monospace();
+            ui.label(if stats.nonfinite > 0 { text.color(Color32::from_rgb(255, 80, 200)) } else { text });
+        }
+        if compare {
+            ui.label("");
+        }
+        ui.end_row();
+    });
+    if compare {
+        verdict_ui(ui, stats[0], stats[1]);
+    }
+    ui.add_space(4.0);
+    for (index, lane) in frame.lanes.iter().enumerate() {
+        ui.horizontal_wrapped(|ui| {
+            if compare {
+                lane_badge(ui, index, curve_color(lane.curve));
+            }
+            ui.label(RichText::new(&lane.label).monospace().small().color(curve_color(lane.curve)));
+        });
+    }
+    let status = match frame.status {
+        WorkerStatus::NoScene => "no scene".to_string(),
+        WorkerStatus::Rendering => format!("rendering, {:.0} passes/s", frame.passes_per_second),
+        WorkerStatus::Paused => "paused".to_string(),
+        WorkerStatus::TargetReached => format!("stopped at {} spp", frame.target_spp),
+    };
+    ui.label(RichText::new(format!("{status} · seed {}", frame.seed)).small().weak());
+}
+
+/// "B needs 0.43x the time of A for the same error": the efficiency ratio in words.
+fn verdict_ui(ui: &mut Ui, a: &LaneStats, b: &LaneStats) {
+    if a.spp < 2 || b.spp < 2 || a.efficiency() <= 0.0 || b.efficiency() <= 0.0 {
+        return;
+    }
+    let ratio = b.efficiency() / a.efficiency();
+    let (winner, factor) = if ratio >= 1.0 { ("B", ratio) } else { ("A", 1.0 / ratio) };
+    let text = format!(
+        "{winner} is {factor:.2}× as efficient: it reaches the same error in {:.0}% of the time",
+        100.0 / factor
+    );
+    ui.label(RichText::new(text).strong());
+}

@@ -1,0 +1,36 @@
+//! The bottom bar: the last message, the worker's state and the UI's own frame rate.
+
+use egui::{RichText, Ui};
+
+use crate::worker::{Frame, WorkerStatus};
+
+/// Draws the status bar.
+pub fn status_bar_ui(ui: &mut Ui, message: Option<&str>, frame: Option<&Frame>, ui_frames_per_second: f64) {
+    ui.horizontal(|ui| {
+        if let Some(message) = message {
+            ui.label(RichText::new(message).small());
+        }
+        ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+            ui.label(RichText::new(format!("UI {ui_frames_per_second:.0} fps")).small().weak())
+                .on_hover_text("Frames the window drew in the last second");
+            if let Some(frame) = frame {
+                let text = match frame.status {
+                    WorkerStatus::NoScene => "no scene".to_string(),
+                    WorkerStatus::Rendering => format!("rendering · {:.0} passes/s", frame.passes_per_second),
+                    WorkerStatus::Paused => "paused".to_string(),
+                    WorkerStatus::TargetReached => format!("done: {} spp", frame.target_spp),
+                };
+                ui.separator();
+                ui.label(RichText::new(text).small().weak());
+            }
+            ui.separator();
+            ui.label(
+                RichText::new(
+                    "Space pause · R reset · C A/B · 1-5 display · drop a .toml/.obj to open, an .exr as reference",
+                )
+                .small()
+                .weak(),
+            );
+        });
+    });
+}

@@ -1,0 +1,288 @@
+//! The viewer driven through its UI with egui_kittest, headless: the render worker is real and
+//! deterministic, and each test waits on it (never on wall-clock sleeps) between UI steps.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+use pathlab_render::film::Film;
+use pathlab_render::render::RenderJob;
+use pathlab_render::scene_file::load_scene;
+use pathlab_render::settings::RenderSettings;
+use pathlab_render::strategy::DirectStrategy;
+use pathlab_viewer::stats::{format_scientific, mean_relative_variance};
+use pathlab_viewer::worker::WorkerStatus;
+use pathlab_viewer::{ViewerApp, ViewerOptions};
+
+const TIMEOUT: Duration = Duration::from_secs(120);
+const SIZE: (u32, u32) = (24, 24);
+
+fn cornell_box() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/cornell-box.toml")
+}
+
+fn no_lights() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/no-lights.obj")
+}
+
+fn harness(options: ViewerOptions) -> Harness<'static, ViewerApp> {
+    let app = ViewerApp::new(ViewerOptions { threads: 2, ..options }).expect("the render thread starts");
+    Harness::builder().with_size(egui::vec2(1440.0, 900.0)).build_ui_state(|ui, app: &mut ViewerApp| app.show(ui), app)
+}
+
+/// Steps the UI until `done` holds for the app, waiting for the worker's next frame between
+/// steps; panics with `what` after the timeout.
+fn step_until(harness: &mut Harness<'_, ViewerApp>, what: &str, done: impl Fn(&ViewerApp) -> bool) {
+    let deadline = Instant::now() + TIMEOUT;
+    harness.step();
+    while !done(harness.state()) {
+        assert!(Instant::now() < deadline, "timed out waiting until {what}");
+        let serial = harness.state().worker().latest().map_or(0, |frame| frame.serial);
+        harness.state().worker().wait_for(Duration::from_millis(100), |frame| frame.serial > serial);
+        harness.step();
+    }
+    // One more step so that what the state shows is also what the panels drew.
+    harness.step();
+}
+
+fn spp_of(app: &ViewerApp, lane: usize) -> Option<u32> {
+    app.frame().and_then(|frame| frame.lanes.get(lane)).map(|lane| lane.stats.spp)
+}
+
+fn finished(app: &ViewerApp, spp: u32) -> bool {
+    app.frame().is_some_and(|frame| {
+        frame.status == WorkerStatus::TargetReached && frame.lanes.iter().all(|lane| lane.stats.spp == spp)
+    })
+}
+
+/// The film the viewer should hold: the same scene, size, settings and seed rendered by the
+/// renderer directly.
+fn reference_film(scene: &Path, settings: RenderSettings, spp: u32) -> Film {
+    let loaded = load_scene(scene).expect("the scene loads");
+    let camera = loaded.scene.camera(&loaded.camera, SIZE.0, SIZE.1).expect("the camera is valid");
+    let job = RenderJob { scene: &loaded.scene, camera, settings, seed: 0 };
+    let mut film = Film::new(SIZE.0, SIZE.1);
+    job.render_pass(&mut film, spp);
+    film
+}
+
+#[test]
+fn choosing_a_strategy_in_the_ui_restarts_the_worker_with_it() {
+    let mut harness = harness(ViewerOptions {
+        scene: Some(cornell_box()),
+        size: Some(SIZE),
+        target_spp: 4,
+        ..ViewerOptions::default()
+    });
+    step_until(&mut harness, "4 spp of the default MIS configuration", |app| finished(app, 4));
+    let before = harness.state().frame().map(|frame| (frame.restarts, frame.curves.len())).expect("a frame");
+    assert_eq!(harness.state().frame().map(|frame| frame.lanes[0].settings.direct), Some(DirectStrategy::Mis));
+    assert!(
+        harness.query_all_by_label_contains("direct=mis").count() >= 1,
+        "the statistics name the running configuration"
+    );
+
+    // Pause first: then the restart is visible as 0 spp rather than racing the next pass.
+    harness.get_by_label("Pause").click();
+    harness.step();
+    harness.get_by_label("light").click();
+    step_until(&mut harness, "the worker runs direct=light", |app| {
+        app.frame().is_some_and(|frame| frame.lanes[0].settings.direct == DirectStrategy::Light)
+    });
+    let frame = harness.state().frame().expect("a frame").clone();
+    assert_eq!(frame.lanes[0].stats.spp, 0, "accumulation starts again from zero");
+    assert!(frame.restarts > before.0, "the worker restarted");
+    assert_eq!(frame.curves.len(), before.1 + 1, "the new configuration gets its own curve; the old one stays");
+    assert!(frame.lanes[0].label.starts_with("direct=light"), "{}", frame.lanes[0].label);
+    assert!(harness.query_all_by_label_contains("direct=light").count() >= 1, "the panel shows the new configuration");
+
+    harness.get_by_label("Resume").click();
+    step_until(&mut harness, "4 spp of direct=light", |app| finished(app, 4));
+    let frame = harness.state().frame().expect("a frame").clone();
+    let curve = &frame.curves[frame.lanes[0].curve];
+    let spps: Vec<u32> = curve.points.iter().map(|point| point.spp).collect();
+    assert_eq!(spps, [1, 2, 3, 4], "the new run counted its samples from the first");
+    let settings = RenderSettings { direct: DirectStrategy::Light, ..RenderSettings::default() };
+    let film = reference_film(&cornell_box(), settings, 4);
+    assert_eq!(
+        frame.lanes[0].stats.estimated_rmse,
+        film.estimated_rmse(),
+        "the viewer's film is a fresh direct=light film"
+    );
+}
+
+#[test]
+fn statistics_panel_shows_the_figures_of_the_film() {
+    let mut harness = harness(ViewerOptions {
+        scene: Some(cornell_box()),
+        size: Some(SIZE),
+        target_spp: 6,
+        ..ViewerOptions::default()
+    });
+    step_until(&mut harness, "6 spp", |app| finished(app, 6));
+    let film = reference_film(&cornell_box(), RenderSettings::default(), 6);
+    let stats = harness.state().frame().map(|frame| frame.lanes[0].stats).expect("a frame");
+    assert_eq!(stats.spp, film.samples_per_pixel());
+    assert_eq!(stats.estimated_rmse, film.estimated_rmse());
+    assert_eq!(stats.mean_relative_variance, mean_relative_variance(&film));
+    assert_eq!(stats.nonfinite, film.nonfinite_count());
+    assert_eq!(stats.samples, u64::from(SIZE.0 * SIZE.1) * 6);
+    assert!(stats.seconds > 0.0 && stats.samples_per_second() > 0.0);
+
+    for (figure, text) in [
+        ("estimated RMSE", format_scientific(film.estimated_rmse())),
+        ("mean relative variance", format_scientific(mean_relative_variance(&film))),
+        ("efficiency", format_scientific(1.0 / (film.estimated_rmse().powi(2) * stats.seconds))),
+    ] {
+        assert!(harness.query_all_by_label(&text).count() >= 1, "the panel shows the {figure} {text}");
+    }
+    assert!(harness.query_all_by_label("6").count() >= 1, "the panel shows 6 samples per pixel");
+    assert!(harness.query_by_label("samples / pixel").is_some());
+    assert!(harness.query_by_label("NaN / Inf").is_some());
+    harness.check_accessibility();
+}
+
+#[test]
+fn controls_that_do_not_apply_are_absent_for_a_scene_without_emitters() {
+    let mut harness = harness(ViewerOptions {
+        scene: Some(no_lights()),
+        size: Some((16, 16)),
+        target_spp: 2,
+        ..ViewerOptions::default()
+    });
+    step_until(&mut harness, "the scene without emitters is loaded", |app| app.scene().is_some() && finished(app, 2));
+    assert_eq!(harness.state().scene().map(|scene| scene.summary.emitters), Some(0));
+    for absent in ["Direct light", "light", "mis", "MIS heuristic", "Light pick"] {
+        assert!(harness.query_by_label(absent).is_none(), "`{absent}` does not apply without emitters");
+    }
+    assert!(harness.query_by_label("Continuation").is_some(), "continuation sampling still applies");
+    assert!(harness.query_by_label_contains("Light sampling does not apply").is_some());
+    assert_eq!(
+        harness.state().frame().map(|frame| frame.lanes[0].settings.direct),
+        Some(DirectStrategy::Brdf),
+        "it runs what it shows"
+    );
+
+    // The same panel for the Cornell box offers them.
+    let mut lit = harness_for_contrast();
+    for present in ["Direct light", "light", "mis", "MIS heuristic", "Light pick"] {
+        assert!(lit.query_by_label(present).is_some(), "`{present}` applies to the Cornell box");
+    }
+    lit.step();
+}
+
+fn harness_for_contrast() -> Harness<'static, ViewerApp> {
+    let mut harness = harness(ViewerOptions {
+        scene: Some(cornell_box()),
+        size: Some(SIZE),
+        target_spp: 1,
+        ..ViewerOptions::default()
+    });
+    step_until(&mut harness, "the Cornell box is loaded", |app| app.scene().is_some());
+    harness
+}
+
+#[derive(Debug)]
+struct Dropped(PathBuf);
+
+impl egui::DroppedFile for Dropped {
+    fn path(&self) -> &Path {
+        &self.0
+    }
+
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        std::fs::read(&self.0).map_err(|error| error.to_string())
+    }
+}
+
+#[test]
+fn a_bad_dropped_file_shows_the_loaders_error_and_keeps_the_scene() {
+    let mut harness = harness(ViewerOptions {
+        scene: Some(cornell_box()),
+        size: Some(SIZE),
+        target_spp: 2,
+        ..ViewerOptions::default()
+    });
+    step_until(&mut harness, "the Cornell box renders", |app| finished(app, 2));
+    let directory = std::env::temp_dir().join(format!("pathlab-viewer-test-{}", std::process::id()));
+    std::fs::create_dir_all(&directory).expect("a temporary directory");
+    let bad = directory.join("broken.toml");
+    std::fs::write(&bad, "obj = \"missing.obj\"\n[camera]\neye = [0, 1]\n").expect("the bad scene is written");
+
+    harness.input_mut().dropped_files.push(Arc::new(Dropped(bad.clone())));
+    step_until(&mut harness, "the error is shown", |app| app.error().is_some());
+    let error = harness.state().error().expect("an error").to_string();
+    assert!(error.contains("broken.toml"), "the message names the file: {error}");
+    assert!(error.contains("previous scene stays"), "{error}");
+    assert!(harness.query_by_label(&error).is_some(), "the window shows it");
+    let scene = harness.state().scene().map(|scene| scene.path.clone());
+    assert_eq!(scene, Some(cornell_box()), "the Cornell box stays");
+    assert!(harness.state().frame().is_some_and(|frame| frame.lanes[0].stats.spp == 2));
+    let _ = std::fs::remove_dir_all(&directory);
+}
+
+#[test]
+fn ab_mode_renders_both_configurations_to_equal_sample_counts() {
+    let mut harness = harness(ViewerOptions {
+        scene: Some(cornell_box()),
+        size: Some(SIZE),
+        target_spp: 3,
+        ..ViewerOptions::default()
+    });
+    step_until(&mut harness, "A renders", |app| finished(app, 3));
+    harness.get_by_label("A/B").click();
+    step_until(&mut harness, "A and B reach 3 spp", |app| {
+        app.frame().is_some_and(|frame| frame.lanes.len() == 2) && finished(app, 3)
+    });
+    let frame = harness.state().frame().expect("a frame").clone();
+    assert_eq!(frame.lanes[0].settings.direct, DirectStrategy::Mis);
+    assert_eq!(frame.lanes[1].settings.direct, DirectStrategy::Light, "B starts as light sampling against A's MIS");
+    assert_ne!(frame.lanes[0].curve, frame.lanes[1].curve, "each side has its own curve");
+    assert!(frame.lanes[0].label.starts_with("A: ") && frame.lanes[1].label.starts_with("B: "));
+    let light = reference_film(&cornell_box(), frame.lanes[1].settings, 3);
+    assert_eq!(frame.lanes[1].stats.estimated_rmse, light.estimated_rmse(), "B's film is its own");
+    assert_eq!(spp_of(harness.state(), 0), spp_of(harness.state(), 1));
+    assert!(harness.query_by_label("B/A").is_some(), "the statistics compare the sides");
+
+    // Dragging across the image moves the divider to the pointer.
+    assert_eq!(harness.state().state().divider, 0.5);
+    let image = harness.get_by_label("rendered images A and B").rect();
+    let target = egui::pos2(image.left() + 0.25 * image.width(), image.center().y);
+    harness.drag_at(image.center());
+    harness.step();
+    harness.hover_at(target);
+    harness.step();
+    harness.drop_at(target);
+    harness.step();
+    let divider = harness.state().state().divider;
+    assert!((divider - 0.25).abs() < 0.02, "the divider follows the pointer: {divider}");
+}
+
+#[test]
+fn display_mode_and_exposure_change_the_image_but_do_not_restart() {
+    let mut harness = harness(ViewerOptions {
+        scene: Some(cornell_box()),
+        size: Some(SIZE),
+        target_spp: 3,
+        ..ViewerOptions::default()
+    });
+    step_until(&mut harness, "3 spp", |app| finished(app, 3));
+    let before = harness.state().frame().map(|frame| (frame.restarts, frame.serial)).expect("a frame");
+    harness.get_by_label("std error").click();
+    step_until(&mut harness, "the std error image", |app| {
+        app.frame().is_some_and(|frame| frame.display.mode == pathlab_viewer::display::DisplayMode::StdError)
+    });
+    harness.key_press(egui::Key::Num1);
+    harness.get_by_role_and_label(egui::accesskit::Role::Slider, "exposure (EV)").set_value_accesskit(2.0);
+    step_until(&mut harness, "radiance at +2 EV", |app| {
+        app.frame().is_some_and(|frame| {
+            frame.display.mode == pathlab_viewer::display::DisplayMode::Radiance && frame.display.exposure == 2.0
+        })
+    });
+    let frame = harness.state().frame().expect("a frame");
+    assert_eq!(frame.restarts, before.0, "no restart");
+    assert!(frame.serial > before.1, "new images were published");
+    assert_eq!(frame.lanes[0].stats.spp, 3, "the samples stay");
+}
