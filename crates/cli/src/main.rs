@@ -2,7 +2,6 @@
 
 mod args;
 mod bench;
-mod image_io;
 mod mis1d;
 mod plot;
 mod render;

@@ -12,7 +12,7 @@ use pathlab_render::render::RenderJob;
 use serde_json::json;
 
 use crate::args::{check_spp, resolve, thread_pool, EstimatorArgs, SceneArgs};
-use crate::image_io::{write_image, write_text, ImageFormat};
+use pathlab_render::image_io::{write_image, write_text, ImageFormat};
 
 /// Arguments of `pathlab render`.
 #[derive(Args, Debug)]

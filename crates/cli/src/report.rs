@@ -17,8 +17,8 @@ use pathlab_render::settings::RenderSettings;
 use pathlab_render::strategy::DirectStrategy;
 
 use crate::args::{thread_pool, EstimatorArgs, SceneArgs};
-use crate::image_io::{read_exr, write_image, write_text};
 use crate::plot::{write_log_log_chart, Labels, Series};
+use pathlab_render::image_io::{read_exr, write_image, write_text};
 
 /// Arguments of `pathlab report`.
 #[derive(Args, Debug)]

@@ -12,6 +12,8 @@ pub mod error;
 pub mod film;
 pub mod frame;
 pub mod heuristic;
+#[cfg(feature = "image-io")]
+pub mod image_io;
 pub mod integrator;
 pub mod light;
 pub mod material;

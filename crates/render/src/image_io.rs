@@ -1,0 +1,100 @@
+//! Image files: linear float EXR and exposure-scaled sRGB PNG, shared by `pathlab` and the viewer.
+//!
+//! Every write goes to a temporary file beside the target that is renamed over it only when
+//! complete, so a failed or interrupted write never leaves a partial file over a good one.
+//! Compiled with the `image-io` feature.
+
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
+use crate::tonemap::srgb8_from_linear;
+use crate::Rgb;
+
+/// The image formats pathlab writes, by file extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ImageFormat {
+    /// OpenEXR, linear 32-bit float RGB.
+    Exr,
+    /// PNG, 8-bit sRGB after exposure.
+    Png,
+}
+
+impl ImageFormat {
+    /// The file extension.
+    #[must_use]
+    pub const fn extension(self) -> &'static str {
+        match self {
+            Self::Exr => "exr",
+            Self::Png => "png",
+        }
+    }
+
+    /// The format named by `path`'s extension.
+    pub fn from_path(path: &Path) -> Result<Self> {
+        match path.extension().and_then(|extension| extension.to_str()).map(str::to_ascii_lowercase).as_deref() {
+            Some("exr") => Ok(Self::Exr),
+            Some("png") => Ok(Self::Png),
+            _ => Err(Error::file(path, "unknown image type; use a .exr or .png file name")),
+        }
+    }
+}
+
+/// Writes `pixels` (row-major, top row first) to `path` in the format its extension names.
+pub fn write_image(path: &Path, width: u32, height: u32, pixels: &[[f32; 3]], exposure_stops: f32) -> Result<()> {
+    let format = ImageFormat::from_path(path)?;
+    write_through_temporary(path, |temporary| match format {
+        ImageFormat::Exr => {
+            let row = width as usize;
+            exr::prelude::write_rgb_file(temporary, row, height as usize, |x, y| {
+                let [red, green, blue] = pixels[y * row + x];
+                (red, green, blue)
+            })
+            .map_err(|error| error.to_string())
+        }
+        ImageFormat::Png => {
+            let bytes: Vec<u8> =
+                pixels.iter().flat_map(|pixel| srgb8_from_linear(Rgb::from_array(*pixel), exposure_stops)).collect();
+            let image = image::RgbImage::from_raw(width, height, bytes).ok_or("image buffer has the wrong size")?;
+            image.save_with_format(temporary, image::ImageFormat::Png).map_err(|error| error.to_string())
+        }
+    })
+}
+
+/// Writes an RGBA8 image (a screenshot) as PNG.
+pub fn write_rgba_png(path: &Path, width: u32, height: u32, rgba: Vec<u8>) -> Result<()> {
+    write_through_temporary(path, |temporary| {
+        let image = image::RgbaImage::from_raw(width, height, rgba).ok_or("screenshot buffer has the wrong size")?;
+        image.save_with_format(temporary, image::ImageFormat::Png).map_err(|error| error.to_string())
+    })
+}
+
+/// Writes `text` to `path`.
+pub fn write_text(path: &Path, text: &str) -> Result<()> {
+    write_through_temporary(path, |temporary| std::fs::write(temporary, text).map_err(|error| error.to_string()))
+}
+
+/// Reads a linear RGB EXR: width, height and pixels, row-major from the top.
+pub fn read_exr(path: &Path) -> Result<(u32, u32, Vec<[f32; 3]>)> {
+    use exr::prelude::read_first_rgba_layer_from_file;
+    let image = read_first_rgba_layer_from_file(
+        path,
+        |resolution, _| (resolution.width(), vec![[0.0f32; 3]; resolution.width() * resolution.height()]),
+        |(width, pixels): &mut (usize, Vec<[f32; 3]>), position, (red, green, blue, _alpha): (f32, f32, f32, f32)| {
+            pixels[position.y() * *width + position.x()] = [red, green, blue];
+        },
+    )
+    .map_err(|error| Error::file(path, format!("cannot read EXR: {error}")))?;
+    let size = image.layer_data.size;
+    let (_, pixels) = image.layer_data.channel_data.pixels;
+    Ok((size.width() as u32, size.height() as u32, pixels))
+}
+
+fn write_through_temporary(path: &Path, write: impl FnOnce(&Path) -> std::result::Result<(), String>) -> Result<()> {
+    let name = path.file_name().map(|name| name.to_string_lossy().into_owned()).unwrap_or_default();
+    let temporary: PathBuf = path.with_file_name(format!(".{name}.partial-{}", std::process::id()));
+    if let Err(message) = write(&temporary) {
+        let _ = std::fs::remove_file(&temporary);
+        return Err(Error::file(path, format!("cannot write: {message}")));
+    }
+    std::fs::rename(&temporary, path).map_err(|source| Error::Io { path: path.to_path_buf(), source })
+}
