@@ -5,7 +5,7 @@ use std::collections::BinaryHeap;
 
 /// Abscissae of the 15-point Kronrod rule on [-1, 1], positive half, descending; the odd
 /// entries (and 0) are the 7-point Gauss nodes.
-pub(crate) const KRONROD_NODES: [f64; 8] = [
+pub const KRONROD_NODES: [f64; 8] = [
     0.991_455_371_120_812_6,
     0.949_107_912_342_758_5,
     0.864_864_423_359_769_1,
@@ -16,7 +16,7 @@ pub(crate) const KRONROD_NODES: [f64; 8] = [
     0.0,
 ];
 /// Weights of the 15-point Kronrod rule, matching `KRONROD_NODES`.
-pub(crate) const KRONROD_WEIGHTS: [f64; 8] = [
+pub const KRONROD_WEIGHTS: [f64; 8] = [
     0.022_935_322_010_529_224,
     0.063_092_092_629_978_54,
     0.104_790_010_322_250_17,
@@ -27,7 +27,7 @@ pub(crate) const KRONROD_WEIGHTS: [f64; 8] = [
     0.209_482_141_084_727_82,
 ];
 /// Weights of the 7-point Gauss rule at `KRONROD_NODES[1, 3, 5, 7]`.
-const GAUSS_WEIGHTS: [f64; 4] =
+pub const GAUSS_WEIGHTS: [f64; 4] =
     [0.129_484_966_168_869_7, 0.279_705_391_489_276_7, 0.381_830_050_505_118_9, 0.417_959_183_673_469_4];
 
 /// An integral's value and error estimate.

@@ -56,31 +56,8 @@ const LOBE_WIDTHS: f64 = 3.0;
 // expensive evaluation (a ray cast) are integrated together.
 // ------------------------------------------------------------------------------------------------
 
-/// Kronrod nodes on [0, 1] (QUADPACK's `xgk`); the Gauss nodes are those with odd index and 0.
-const KRONROD_NODES: [f64; 8] = [
-    0.991_455_371_120_812_6,
-    0.949_107_912_342_758_5,
-    0.864_864_423_359_769_1,
-    0.741_531_185_599_394_4,
-    0.586_087_235_467_691_1,
-    0.405_845_151_377_397_2,
-    0.207_784_955_007_898_5,
-    0.0,
-];
-/// Kronrod weights (QUADPACK's `wgk`).
-const KRONROD_WEIGHTS: [f64; 8] = [
-    0.022_935_322_010_529_22,
-    0.063_092_092_629_978_55,
-    0.104_790_010_322_250_2,
-    0.140_653_259_715_525_9,
-    0.169_004_726_639_267_9,
-    0.190_350_578_064_785_4,
-    0.204_432_940_075_298_9,
-    0.209_482_141_084_727_8,
-];
-/// Gauss weights of the 7-point rule (QUADPACK's `wg`), for nodes 1, 3, 5 and the centre.
-const GAUSS_WEIGHTS: [f64; 4] =
-    [0.129_484_966_168_869_7, 0.279_705_391_489_276_7, 0.381_830_050_505_118_9, 0.417_959_183_673_469_4];
+// The 15-point Kronrod rule and its embedded 7-point Gauss rule, from the renderer.
+use pathlab_render::quadrature::{GAUSS_WEIGHTS, KRONROD_NODES, KRONROD_WEIGHTS};
 
 /// When adaptive quadrature may stop: total error estimate below max(absolute, relative * |I|),
 /// or `max_intervals` subintervals in use.
