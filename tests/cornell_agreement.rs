@@ -119,6 +119,23 @@ fn renders_are_identical_across_thread_counts_and_pass_splits() {
 }
 
 #[test]
+fn a_cancelled_pass_clears_the_film_and_an_uncancelled_one_matches_render_pass() {
+    use std::sync::atomic::AtomicBool;
+    let loaded = cornell_box();
+    let camera = loaded.scene.camera(&loaded.camera, 24, 20).expect("camera");
+    let job = RenderJob { scene: &loaded.scene, camera, settings: RenderSettings::default(), seed: 9 };
+    let mut plain = Film::new(24, 20);
+    job.render_pass(&mut plain, 4);
+    let mut cancellable = Film::new(24, 20);
+    let stats = job.render_pass_cancellable(&mut cancellable, 4, &AtomicBool::new(false));
+    assert!(stats.is_some_and(|stats| stats.samples == 4 * 24 * 20 && stats.rays > 0));
+    assert!(plain == cancellable, "an uncancelled pass differs from render_pass");
+    assert!(job.render_pass_cancellable(&mut cancellable, 4, &AtomicBool::new(true)).is_none());
+    assert_eq!(cancellable.samples_per_pixel(), 0);
+    assert!(cancellable == Film::new(24, 20), "a cancelled pass leaves samples behind");
+}
+
+#[test]
 fn settings_change_the_estimator_not_the_expectation_at_depth_one() {
     // Max depth 1 shows emitters only: every strategy gives the same, noise-free light.
     let loaded = cornell_box();

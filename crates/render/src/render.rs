@@ -5,6 +5,8 @@
 //! run where, so the film after N samples is bit-identical for any thread count and any split of
 //! N into passes.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use rayon::prelude::*;
 
 use crate::camera::Camera;
@@ -50,6 +52,15 @@ impl RenderJob<'_> {
     /// Adds `samples` samples to every pixel of `film`, continuing its sample indices.
     /// Runs on the current rayon pool.
     pub fn render_pass(&self, film: &mut Film, samples: u32) -> PassStats {
+        let never = AtomicBool::new(false);
+        self.render_pass_cancellable(film, samples, &never).unwrap_or_default()
+    }
+
+    /// [`render_pass`](Self::render_pass) that gives up as soon as `cancel` is set, checked
+    /// before each row: a viewer can then restart within a row's time instead of a pass's.
+    /// A cancelled pass returns `None` and clears `film`, because a half-finished pass would
+    /// leave pixels with different sample counts (and the next pass's indices wrong).
+    pub fn render_pass_cancellable(&self, film: &mut Film, samples: u32, cancel: &AtomicBool) -> Option<PassStats> {
         assert_eq!(
             (film.width(), film.height()),
             (self.camera.width(), self.camera.height()),
@@ -63,6 +74,9 @@ impl RenderJob<'_> {
             .par_chunks_mut(width)
             .enumerate()
             .map(|(y, row)| {
+                if cancel.load(Ordering::Relaxed) {
+                    return None;
+                }
                 let mut rays = 0u64;
                 for (x, pixel) in row.iter_mut().enumerate() {
                     for sample_index in first_sample..first_sample + samples {
@@ -71,9 +85,15 @@ impl RenderJob<'_> {
                         pixel.add(path.radiance, path.light_radiance);
                     }
                 }
-                rays
+                Some(rays)
             })
-            .sum::<u64>();
-        PassStats { samples: u64::from(samples) * pixel_count, rays }
+            .sum::<Option<u64>>();
+        match rays {
+            Some(rays) => Some(PassStats { samples: u64::from(samples) * pixel_count, rays }),
+            None => {
+                film.clear();
+                None
+            }
+        }
     }
 }
