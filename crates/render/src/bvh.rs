@@ -6,14 +6,15 @@
 //! first is handled by the scene's scale normalisation (`scene.rs`): in scene space the 1e-4 is
 //! about 1e-7 of the scene's size, the order of the floating-point error of a hit point itself.
 
+use std::cell::RefCell;
 use std::time::Duration;
 
-use glam::{Vec3, Vec3A};
+use glam::{UVec2, Vec3, Vec3A};
 use obvhs::cwbvh::builder::build_cwbvh_from_tris;
-use obvhs::cwbvh::CwBvh;
+use obvhs::cwbvh::{CwBvh, Traversal};
 use obvhs::ray::Ray;
 use obvhs::triangle::Triangle;
-use obvhs::BvhBuildParams;
+pub use obvhs::BvhBuildParams;
 
 use crate::triangle::{ShearedRay, TriangleHit, TriangleVertices};
 
@@ -36,22 +37,31 @@ pub struct BvhHit {
 }
 
 impl Bvh {
-    /// Builds the BVH over `triangles` (at least one).
+    /// Builds the BVH over `triangles` (at least one) with the renderer's build parameters.
     #[must_use]
     pub fn build(triangles: &[[Vec3; 3]]) -> Self {
+        Self::build_with_params(triangles, BvhBuildParams::medium_build())
+    }
+
+    /// Builds the BVH over `triangles` (at least one) with obvhs build parameters of your choice
+    /// (for benchmarks of build time against traversal speed).
+    #[must_use]
+    pub fn build_with_params(triangles: &[[Vec3; 3]], params: BvhBuildParams) -> Self {
         let obvhs_triangles: Vec<Triangle> = triangles
             .iter()
             .map(|[v0, v1, v2]| Triangle { v0: (*v0).into(), v1: (*v1).into(), v2: (*v2).into() })
             .collect();
-        let cwbvh = build_cwbvh_from_tris(&obvhs_triangles, BvhBuildParams::medium_build(), &mut Duration::default());
-        let triangle_ids = cwbvh.primitive_indices.clone();
-        let ordered_triangles = triangle_ids
+        let cwbvh = build_cwbvh_from_tris(&obvhs_triangles, params, &mut Duration::default());
+        drop(obvhs_triangles);
+        let ordered_triangles = cwbvh
+            .primitive_indices
             .iter()
             .map(|&id| {
                 let [v0, v1, v2] = triangles[id as usize];
                 TriangleVertices([Vec3A::from(v0), Vec3A::from(v1), Vec3A::from(v2)])
             })
             .collect();
+        let triangle_ids = cwbvh.primitive_indices.clone();
         Self { cwbvh, ordered_triangles, triangle_ids }
     }
 
@@ -59,17 +69,17 @@ impl Bvh {
     #[must_use]
     pub fn closest_hit(&self, origin: Vec3, direction: Vec3, t_max: f32) -> Option<BvhHit> {
         let sheared = ShearedRay::new(origin, direction);
-        let ray = Ray::new(origin.into(), direction.into(), 0.0, t_max);
+        let mut ray = Ray::new(origin.into(), direction.into(), 0.0, t_max);
         let mut closest: Option<(usize, TriangleHit)> = None;
-        let mut ray_hit = obvhs::ray::RayHit::none();
-        self.cwbvh.ray_traverse(ray, &mut ray_hit, |traversal_ray, slot| {
-            match self.ordered_triangles[slot].intersect(&sheared, traversal_ray.tmax) {
-                Some(hit) => {
+        with_traversal(ray.direction, |state| {
+            let mut node;
+            obvhs::traverse!(self.cwbvh, node, *state, node.intersect_ray(&ray, state.oct_inv4), {
+                let slot = state.primitive_id as usize;
+                if let Some(hit) = self.ordered_triangles[slot].intersect(&sheared, ray.tmax) {
+                    ray.tmax = hit.t;
                     closest = Some((slot, hit));
-                    hit.t
                 }
-                None => f32::INFINITY,
-            }
+            });
         });
         closest.map(|(slot, hit)| BvhHit { triangle: self.triangle_ids[slot], hit })
     }
@@ -80,9 +90,20 @@ impl Bvh {
     pub fn occluded(&self, origin: Vec3, direction: Vec3, t_max: f32) -> bool {
         let sheared = ShearedRay::new(origin, direction);
         let ray = Ray::new(origin.into(), direction.into(), 0.0, t_max);
-        !self.cwbvh.ray_traverse_miss(ray, |_, slot| {
-            self.ordered_triangles[slot].intersect(&sheared, t_max).map_or(f32::INFINITY, |hit| hit.t)
-        })
+        let mut occluded = false;
+        with_traversal(ray.direction, |state| {
+            let mut node;
+            // The macro's primitive block sits in an inner loop: leave the whole traversal.
+            'traversal: {
+                obvhs::traverse!(self.cwbvh, node, *state, node.intersect_ray(&ray, state.oct_inv4), {
+                    if self.ordered_triangles[state.primitive_id as usize].intersect(&sheared, t_max).is_some() {
+                        occluded = true;
+                        break 'traversal;
+                    }
+                });
+            }
+        });
+        occluded
     }
 
     /// Bytes held by the nodes, the index and the ordered triangles.
@@ -92,4 +113,19 @@ impl Bvh {
             + self.triangle_ids.len() * 4
             + self.ordered_triangles.len() * std::mem::size_of::<TriangleVertices>()
     }
+}
+
+thread_local! {
+    /// One traversal state per thread, reused by every query: obvhs's `new_traversal` fills its
+    /// 32-entry stack with zeros each time, a `memset` that cost 6 % of a Cornell-box render.
+    static TRAVERSAL: RefCell<Traversal> = RefCell::new(Traversal::default());
+}
+
+/// Runs `query` with this thread's traversal state, reset for a ray along `direction` (queries never nest).
+#[inline]
+fn with_traversal<R>(direction: Vec3A, query: impl FnOnce(&mut Traversal) -> R) -> R {
+    TRAVERSAL.with_borrow_mut(|state| {
+        state.reinit(direction);
+        query(state)
+    })
 }

@@ -10,13 +10,12 @@ use glam::{Vec3, Vec3A};
 
 use crate::offset::gamma;
 
-/// A ray prepared for the watertight test: the axis permutation and shear.
+/// A ray prepared for the watertight test: the dominant axis and the shear.
 #[derive(Clone, Copy, Debug)]
 pub struct ShearedRay {
     origin: Vec3A,
-    axis_x: usize,
-    axis_y: usize,
-    axis_z: usize,
+    /// The axis of the direction's largest component, which the shear maps to +z.
+    axis_z: u8,
     shear_x: f32,
     shear_y: f32,
     shear_z: f32,
@@ -38,17 +37,15 @@ impl ShearedRay {
         } else {
             2
         };
-        let mut axis_x = (axis_z + 1) % 3;
-        let mut axis_y = (axis_x + 1) % 3;
-        // Keep the winding of the sheared triangle: swap when looking down -z.
-        if direction[axis_z] < 0.0 {
-            std::mem::swap(&mut axis_x, &mut axis_y);
-        }
+        // The paper also swaps x and y when looking down -z, to keep the winding; intersection
+        // here is two-sided, and the swap only flips the sign of every edge function at once,
+        // which changes neither t nor the barycentrics. Without it the axes are a cyclic shift,
+        // known at compile time in `intersect_along`.
+        let axis_x = (axis_z + 1) % 3;
+        let axis_y = (axis_x + 1) % 3;
         Self {
             origin: origin.into(),
-            axis_x,
-            axis_y,
-            axis_z,
+            axis_z: axis_z as u8,
             shear_x: direction[axis_x] / direction[axis_z],
             shear_y: direction[axis_y] / direction[axis_z],
             shear_z: 1.0 / direction[axis_z],
@@ -74,11 +71,26 @@ impl TriangleVertices {
     #[inline]
     #[must_use]
     pub fn intersect(&self, ray: &ShearedRay, t_max: f32) -> Option<TriangleHit> {
-        // Plain arrays: indexing a SIMD vector by a runtime axis costs a branch per access.
+        // One branch per test, the same for every triangle a ray meets, so it predicts well;
+        // inside, every axis is a constant and no component is indexed at run time.
+        match ray.axis_z {
+            0 => self.intersect_along::<1, 2, 0>(ray, t_max),
+            1 => self.intersect_along::<2, 0, 1>(ray, t_max),
+            _ => self.intersect_along::<0, 1, 2>(ray, t_max),
+        }
+    }
+
+    /// The test with the ray's dominant axis `Z` and the other two `X`, `Y` fixed.
+    #[inline(always)]
+    fn intersect_along<const X: usize, const Y: usize, const Z: usize>(
+        &self,
+        ray: &ShearedRay,
+        t_max: f32,
+    ) -> Option<TriangleHit> {
         let [a, b, c] = self.0.map(|vertex| (vertex - ray.origin).to_array());
-        let (ax, ay) = (a[ray.axis_x] - ray.shear_x * a[ray.axis_z], a[ray.axis_y] - ray.shear_y * a[ray.axis_z]);
-        let (bx, by) = (b[ray.axis_x] - ray.shear_x * b[ray.axis_z], b[ray.axis_y] - ray.shear_y * b[ray.axis_z]);
-        let (cx, cy) = (c[ray.axis_x] - ray.shear_x * c[ray.axis_z], c[ray.axis_y] - ray.shear_y * c[ray.axis_z]);
+        let (ax, ay) = (a[X] - ray.shear_x * a[Z], a[Y] - ray.shear_y * a[Z]);
+        let (bx, by) = (b[X] - ray.shear_x * b[Z], b[Y] - ray.shear_y * b[Z]);
+        let (cx, cy) = (c[X] - ray.shear_x * c[Z], c[Y] - ray.shear_y * c[Z]);
         let mut u = cx * by - cy * bx;
         let mut v = ax * cy - ay * cx;
         let mut w = bx * ay - by * ax;
@@ -96,9 +108,9 @@ impl TriangleVertices {
         if determinant == 0.0 {
             return None;
         }
-        let az = ray.shear_z * a[ray.axis_z];
-        let bz = ray.shear_z * b[ray.axis_z];
-        let cz = ray.shear_z * c[ray.axis_z];
+        let az = ray.shear_z * a[Z];
+        let bz = ray.shear_z * b[Z];
+        let cz = ray.shear_z * c[Z];
         let scaled_t = u * az + v * bz + w * cz;
         let t = scaled_t / determinant;
         if !(t > 0.0 && t < t_max) {
