@@ -2,6 +2,7 @@
 
 mod args;
 mod bench;
+mod bench_rays;
 mod mis1d;
 mod plot;
 mod render;
@@ -28,6 +29,11 @@ enum Command {
     Mis1d(mis1d::Mis1dArgs),
     /// Measure samples and rays per second on a scene.
     Bench(bench::BenchArgs),
+    /// Measure closest-hit and occlusion rays per second on deterministic rays (optionally dumped
+    /// for bench/compare_embree.py).
+    BenchRays(bench_rays::BenchRaysArgs),
+    /// Time loading an OBJ: parse, scene assembly, BVH build.
+    BenchLoad(bench_rays::BenchLoadArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -37,6 +43,8 @@ fn main() -> std::process::ExitCode {
         Command::Report(args) => report::run(args),
         Command::Mis1d(args) => mis1d::run(args),
         Command::Bench(args) => bench::run(args),
+        Command::BenchRays(args) => bench_rays::run(args),
+        Command::BenchLoad(args) => bench_rays::run_load(args),
     };
     match outcome {
         Ok(()) => std::process::ExitCode::SUCCESS,

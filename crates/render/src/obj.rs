@@ -51,19 +51,26 @@ pub fn parse_obj(text: &str, path: &Path) -> Result<ObjMesh> {
     let directory = path.parent().unwrap_or(Path::new(""));
     let mut current_material: Option<u32> = None;
     let mut pending_material: Option<(String, usize)> = None;
+    // Reused from line to line: no allocation per line once they have grown.
+    let mut arguments: Vec<&str> = Vec::with_capacity(8);
+    let mut indices: Vec<u32> = Vec::with_capacity(8);
+    // About one vertex per two faces in a closed mesh; a guess that saves most regrowth.
+    mesh.positions.reserve(text.len() / 64);
+    mesh.triangles.reserve(text.len() / 32);
     for (index, raw_line) in text.lines().enumerate() {
         let line_number = index + 1;
-        let content = raw_line.split('#').next().unwrap_or("").trim();
+        let content = strip_comment(raw_line);
         let mut words = content.split_whitespace();
         let Some(keyword) = words.next() else { continue };
-        let arguments: Vec<&str> = words.collect();
+        arguments.clear();
+        arguments.extend(words);
         match keyword {
             "v" => mesh.positions.push(parse_position(&arguments, path, line_number)?),
             "f" => {
                 if let Some((name, use_line)) = pending_material.take() {
                     current_material = Some(find_material(&mesh.materials, &name, path, use_line)?);
                 }
-                parse_face(&arguments, &mut mesh, current_material, path, line_number)?;
+                parse_face(&arguments, &mut indices, &mut mesh, current_material, path, line_number)?;
             }
             "usemtl" => {
                 let name = arguments.join(" ");
@@ -134,30 +141,47 @@ fn parse_position(arguments: &[&str], path: &Path, line: usize) -> Result<Vec3> 
     Ok(Vec3::from_array(coordinates))
 }
 
-fn parse_face(arguments: &[&str], mesh: &mut ObjMesh, material: Option<u32>, path: &Path, line: usize) -> Result<()> {
+/// The line without its `#` comment.
+#[inline]
+fn strip_comment(line: &str) -> &str {
+    match line.as_bytes().iter().position(|&byte| byte == b'#') {
+        Some(end) => &line[..end],
+        None => line,
+    }
+}
+
+fn parse_face(
+    arguments: &[&str],
+    indices: &mut Vec<u32>,
+    mesh: &mut ObjMesh,
+    material: Option<u32>,
+    path: &Path,
+    line: usize,
+) -> Result<()> {
     if arguments.len() < 3 {
         return Err(Error::parse(path, line, format!("a face needs at least 3 vertices, got {}", arguments.len())));
     }
     let vertex_count = mesh.positions.len() as i64;
-    let indices = arguments
-        .iter()
-        .map(|word| {
-            let position = word.split('/').next().unwrap_or("");
-            let index: i64 = position
-                .parse()
-                .map_err(|_| Error::parse(path, line, format!("face vertex `{word}` is not an index")))?;
-            // OBJ indices are 1-based; negative ones count back from the latest vertex.
-            let resolved = if index > 0 { index - 1 } else { vertex_count + index };
-            if index == 0 || !(0..vertex_count).contains(&resolved) {
-                return Err(Error::parse(
-                    path,
-                    line,
-                    format!("face vertex {index} is out of range: {vertex_count} vertices are defined so far"),
-                ));
-            }
-            Ok(resolved as u32)
-        })
-        .collect::<Result<Vec<u32>>>()?;
+    indices.clear();
+    for word in arguments {
+        // `v`, `v/vt`, `v//vn` or `v/vt/vn`: only the position index counts.
+        let position = match word.as_bytes().iter().position(|&byte| byte == b'/') {
+            Some(end) => &word[..end],
+            None => word,
+        };
+        let index: i64 =
+            position.parse().map_err(|_| Error::parse(path, line, format!("face vertex `{word}` is not an index")))?;
+        // OBJ indices are 1-based; negative ones count back from the latest vertex.
+        let resolved = if index > 0 { index - 1 } else { vertex_count + index };
+        if index == 0 || !(0..vertex_count).contains(&resolved) {
+            return Err(Error::parse(
+                path,
+                line,
+                format!("face vertex {index} is out of range: {vertex_count} vertices are defined so far"),
+            ));
+        }
+        indices.push(resolved as u32);
+    }
     for corner in 1..indices.len() - 1 {
         let vertices = [indices[0], indices[corner], indices[corner + 1]];
         let [a, b, c] = vertices.map(|index| mesh.positions[index as usize]);
