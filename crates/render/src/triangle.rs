@@ -127,11 +127,58 @@ impl TriangleVertices {
         let delta_edge = 2.0 * (gamma(2) * max_x * max_y + delta_y * max_x + delta_x * max_y);
         let max_edge = u.abs().max(v.abs()).max(w.abs());
         let delta_t = 3.0 * (gamma(3) * max_edge * max_z + delta_edge * max_z + delta_z * max_edge) / determinant.abs();
+        let mut t = t;
         if t <= delta_t {
-            return None;
+            // The f32 bound cannot tell this t from zero. It is loose on large triangles: a ray
+            // leaving a wall 0.007 above a 1024-wide floor meets the floor at t = 0.015 with a
+            // bound of 0.028, and rejecting it let the ray through the floor (found against
+            // Embree on 500 000 rays). In f64 the same bound is 2^29 times tighter, so only t
+            // within rounding of zero (an origin on the plane) is still rejected.
+            t = self.distance_in_f64::<X, Y, Z>(ray)?;
+            if !(t < t_max) {
+                return None;
+            }
         }
         let inverse = 1.0 / determinant;
         Some(TriangleHit { t, barycentric: Vec3::new(u * inverse, v * inverse, w * inverse) })
+    }
+
+    /// The hit distance recomputed in f64 from the same inputs and the same sheared frame, if
+    /// it is provably positive by the f64 version of the bound above; the inside test stays the
+    /// f32 one (the watertight decision).
+    #[cold]
+    fn distance_in_f64<const X: usize, const Y: usize, const Z: usize>(&self, ray: &ShearedRay) -> Option<f32> {
+        let origin = ray.origin.to_array().map(f64::from);
+        let [a, b, c] =
+            self.0.map(|vertex| std::array::from_fn::<f64, 3, _>(|axis| f64::from(vertex[axis]) - origin[axis]));
+        let (shear_x, shear_y, shear_z) = (f64::from(ray.shear_x), f64::from(ray.shear_y), f64::from(ray.shear_z));
+        let (ax, ay) = (a[X] - shear_x * a[Z], a[Y] - shear_y * a[Z]);
+        let (bx, by) = (b[X] - shear_x * b[Z], b[Y] - shear_y * b[Z]);
+        let (cx, cy) = (c[X] - shear_x * c[Z], c[Y] - shear_y * c[Z]);
+        let u = cx * by - cy * bx;
+        let v = ax * cy - ay * cx;
+        let w = bx * ay - by * ax;
+        let determinant = u + v + w;
+        if determinant == 0.0 {
+            return None;
+        }
+        let (az, bz, cz) = (shear_z * a[Z], shear_z * b[Z], shear_z * c[Z]);
+        let t = (u * az + v * bz + w * cz) / determinant;
+        let gamma = |operations: f64| {
+            let epsilon = f64::EPSILON * 0.5;
+            operations * epsilon / (1.0 - operations * epsilon)
+        };
+        let max_z = az.abs().max(bz.abs()).max(cz.abs());
+        let max_x = ax.abs().max(bx.abs()).max(cx.abs());
+        let max_y = ay.abs().max(by.abs()).max(cy.abs());
+        let delta_z = gamma(3.0) * max_z;
+        let delta_x = gamma(5.0) * (max_x + max_z);
+        let delta_y = gamma(5.0) * (max_y + max_z);
+        let delta_edge = 2.0 * (gamma(2.0) * max_x * max_y + delta_y * max_x + delta_x * max_y);
+        let max_edge = u.abs().max(v.abs()).max(w.abs());
+        let delta_t =
+            3.0 * (gamma(3.0) * max_edge * max_z + delta_edge * max_z + delta_z * max_edge) / determinant.abs();
+        (t > delta_t).then_some(t as f32).filter(|&t| t > 0.0)
     }
 }
 
@@ -165,6 +212,25 @@ mod tests {
         assert!(behind.is_some());
         // Beyond t_max there is no hit.
         assert!(first.intersect(&ShearedRay::new(origin, direction), 1.5).is_none());
+    }
+
+    #[test]
+    fn a_hit_close_to_the_origin_on_a_large_triangle_is_kept() {
+        // Ray 84351 of `pathlab bench-rays` on the 1M-triangle mesh (diffuse rays): it leaves
+        // the back wall 0.0069 above the floor; Embree hits the floor at t = 0.0150863, the
+        // f32 bound on t alone (0.028) would reject it.
+        let floor = TriangleVertices([
+            Vec3A::new(-512.0, 0.0, -512.0),
+            Vec3A::new(512.0, 0.0, 512.0),
+            Vec3A::new(512.0, 0.0, -512.0),
+        ]);
+        let origin = Vec3::new(-455.696_23, 0.006_896_973, -511.999_63);
+        let direction = Vec3::new(-0.582_961_86, -0.457_166_58, 0.671_680_1);
+        let hit = floor.intersect(&ShearedRay::new(origin, direction), f32::INFINITY).expect("the floor is hit");
+        assert!((hit.t - 0.015_086_345).abs() < 1e-6, "t = {}", hit.t);
+        // From exactly on the plane there is still no hit at t ~ 0.
+        let on_plane = Vec3::new(-455.696_23, 0.0, -511.5);
+        assert!(floor.intersect(&ShearedRay::new(on_plane, direction), f32::INFINITY).is_none());
     }
 
     #[test]
