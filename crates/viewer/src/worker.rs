@@ -5,8 +5,14 @@
 //!
 //! In A/B mode the film with fewer samples is rendered next, so the two halves always show equal
 //! sample counts (after a restart of one side, that side catches up first).
+//!
+//! A command that restarts a configuration also interrupts its pass in progress: the handle sets
+//! that lane's cancel flag as it sends the command, the pass stops at its next row
+//! ([`RenderJob::render_pass_cancellable`]), and the worker handles the command at once instead
+//! of after the pass. Commands that restart nothing (display, exposure, pause, probe) never cancel.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{self, Receiver, Sender, TryRecvError};
 use std::sync::{Arc, Condvar, Mutex};
 use std::thread::JoinHandle;
@@ -194,7 +200,13 @@ pub struct LaneFrame {
     pub curve: usize,
     /// The statistics.
     pub stats: LaneStats,
-    /// The display image.
+    /// Wall-clock seconds from the start of this run to the end of its latest pass: render
+    /// time plus everything else the worker did meanwhile (publishing, the other lane of A/B),
+    /// and time other processes (the UI among them) took the CPU. Samples over this is the
+    /// viewer's accumulation rate as a user sees it.
+    pub wall_seconds: f64,
+    /// The display image (the same allocation as the previous frame's when the film and the
+    /// display options did not change, so the UI uploads nothing).
     pub image: Arc<ColorImage>,
     /// The probed pixel's statistics.
     pub probe: Option<PixelStats>,
@@ -243,6 +255,8 @@ pub struct Frame {
     pub reference: Option<String>,
     /// Passes rendered per second of wall time over the last second.
     pub passes_per_second: f64,
+    /// Passes interrupted by a restarting command since the worker started.
+    pub cancelled_passes: u64,
 }
 
 /// The one-value slot frames are published into.
@@ -283,11 +297,28 @@ impl FrameSlot {
     }
 }
 
+/// One flag per lane: set by the handle when it sends a command that restarts that lane,
+/// cleared by the worker before it reads its commands.
+type CancelFlags = Arc<[AtomicBool; 2]>;
+
+/// The lanes a command restarts (and whose pass in progress it may therefore interrupt).
+fn lanes_restarted_by(command: &Command) -> &'static [usize] {
+    match command {
+        Command::OpenScene(_) | Command::SetSeed(_) | Command::Reset | Command::SetCompare(Some(_)) => {
+            &[LANE_A, LANE_B]
+        }
+        Command::Configure { lane: LANE_A, .. } => &[LANE_A],
+        Command::Configure { lane: LANE_B, .. } | Command::SetCompare(None) => &[LANE_B],
+        _ => &[],
+    }
+}
+
 /// The UI's end of the worker: send commands, read the latest frame and the events.
 pub struct WorkerHandle {
     commands: Sender<Command>,
     events: Receiver<WorkerEvent>,
     slot: Arc<FrameSlot>,
+    cancel: CancelFlags,
     thread: Option<JoinHandle<()>>,
 }
 
@@ -303,15 +334,24 @@ impl WorkerHandle {
         let (commands, command_receiver) = mpsc::channel();
         let (event_sender, events) = mpsc::channel();
         let slot = Arc::new(FrameSlot::default());
-        let worker = Worker::new(pool, Arc::clone(&slot), event_sender);
+        let cancel: CancelFlags = Arc::new([AtomicBool::new(false), AtomicBool::new(false)]);
+        let worker = Worker::new(pool, Arc::clone(&slot), event_sender, Arc::clone(&cancel));
         let thread =
             std::thread::Builder::new().name("pathlab-worker".into()).spawn(move || worker.run(&command_receiver))?;
-        Ok(Self { commands, events, slot, thread: Some(thread) })
+        Ok(Self { commands, events, slot, cancel, thread: Some(thread) })
     }
 
-    /// Sends a command (ignored if the worker has stopped).
+    /// Sends a command (ignored if the worker has stopped). A command that restarts a
+    /// configuration interrupts that configuration's pass in progress, so it takes effect
+    /// within a row's time rather than a pass's.
     pub fn send(&self, command: Command) {
+        let lanes = lanes_restarted_by(&command);
+        // Send first, then flag: the worker clears the flags before it reads the channel, so a
+        // flag it sees always belongs to a command it will read before its next pass.
         let _ = self.commands.send(command);
+        for &lane in lanes {
+            self.cancel[lane].store(true, Ordering::Relaxed);
+        }
     }
 
     /// The latest frame.
@@ -333,9 +373,12 @@ impl WorkerHandle {
 
 impl Drop for WorkerHandle {
     fn drop(&mut self) {
-        // Closing the channel ends the loop after the current pass.
+        // Closing the channel ends the loop; the flags end the current pass at its next row.
         let (closed, _) = mpsc::channel();
         drop(std::mem::replace(&mut self.commands, closed));
+        for flag in self.cancel.iter() {
+            flag.store(true, Ordering::Relaxed);
+        }
         if let Some(thread) = self.thread.take() {
             let _ = thread.join();
         }
@@ -355,6 +398,28 @@ struct Lane {
     samples: u64,
     rays: u64,
     curve: usize,
+    /// A pass of this lane was interrupted (its film is empty) and no restart has followed yet.
+    interrupted: bool,
+    /// When this run started, and when its latest pass ended.
+    started: Instant,
+    last_pass_end: Instant,
+}
+
+impl Lane {
+    fn new(settings: RenderSettings, width: u32, height: u32) -> Self {
+        let now = Instant::now();
+        Self {
+            settings,
+            film: Film::new(width, height),
+            seconds: 0.0,
+            samples: 0,
+            rays: 0,
+            curve: 0,
+            interrupted: false,
+            started: now,
+            last_pass_end: now,
+        }
+    }
 }
 
 struct Worker {
@@ -379,10 +444,15 @@ struct Worker {
     last_publish: Instant,
     publish_interval: Duration,
     pass_times: std::collections::VecDeque<Instant>,
+    cancel: CancelFlags,
+    cancelled_passes: u64,
+    /// The display images and scale of the last frame, while still valid (no pass, restart or
+    /// display change since): a frame that only changes the probe or the status reuses them.
+    images: Option<(Vec<Arc<ColorImage>>, Option<ColorScale>)>,
 }
 
 impl Worker {
-    fn new(pool: rayon::ThreadPool, slot: Arc<FrameSlot>, events: Sender<WorkerEvent>) -> Self {
+    fn new(pool: rayon::ThreadPool, slot: Arc<FrameSlot>, events: Sender<WorkerEvent>, cancel: CancelFlags) -> Self {
         Self {
             pool,
             slot,
@@ -405,12 +475,21 @@ impl Worker {
             last_publish: Instant::now(),
             publish_interval: PUBLISH_INTERVAL,
             pass_times: std::collections::VecDeque::new(),
+            cancel,
+            cancelled_passes: 0,
+            images: None,
         }
     }
 
     fn run(mut self, commands: &Receiver<Command>) {
         loop {
             if self.should_render() {
+                // Clear before reading: a flag set from here on belongs to a command read now
+                // (then at worst it interrupts a pass of a lane that just restarted) or to one
+                // sent later, whose pass in progress it is meant to interrupt.
+                for flag in self.cancel.iter() {
+                    flag.store(false, Ordering::Relaxed);
+                }
                 loop {
                     match commands.try_recv() {
                         Ok(command) => self.handle(command),
@@ -418,6 +497,7 @@ impl Worker {
                         Err(TryRecvError::Disconnected) => return,
                     }
                 }
+                self.restart_interrupted();
             } else {
                 if self.dirty {
                     self.publish();
@@ -426,6 +506,7 @@ impl Worker {
                     Ok(command) => self.handle(command),
                     Err(_) => return,
                 }
+                self.restart_interrupted();
                 continue;
             }
             if self.publish_now {
@@ -434,7 +515,10 @@ impl Worker {
             if !self.should_render() {
                 continue;
             }
-            self.render_pass();
+            if !self.render_pass() {
+                // Interrupted: read the command that did it before showing anything.
+                continue;
+            }
             if self.last_publish.elapsed() >= self.publish_interval || !self.should_render() {
                 self.publish();
             }
@@ -458,9 +542,16 @@ impl Worker {
         self.status() == WorkerStatus::Rendering && !self.lanes.is_empty()
     }
 
+    /// Something the next frame shows changed: publish before the next pass.
     fn changed(&mut self) {
         self.dirty = true;
         self.publish_now = true;
+    }
+
+    /// A film or the display options changed: the images must be made again, too.
+    fn images_changed(&mut self) {
+        self.images = None;
+        self.changed();
     }
 
     fn handle(&mut self, command: Command) {
@@ -475,15 +566,15 @@ impl Worker {
             Command::SetCompare(settings_b) => match (settings_b, self.lanes.len()) {
                 (Some(settings_b), 1 | 2) => {
                     self.lanes.truncate(1);
-                    let film = Film::new(self.lanes[LANE_A].film.width(), self.lanes[LANE_A].film.height());
-                    self.lanes.push(Lane { settings: settings_b, film, seconds: 0.0, samples: 0, rays: 0, curve: 0 });
+                    let (width, height) = (self.lanes[LANE_A].film.width(), self.lanes[LANE_A].film.height());
+                    self.lanes.push(Lane::new(settings_b, width, height));
                     self.restart(LANE_A, true);
                     self.restart(LANE_B, true);
                 }
                 (None, 2) => {
                     self.lanes.truncate(1);
                     self.relabel_curves();
-                    self.changed();
+                    self.images_changed();
                 }
                 _ => {}
             },
@@ -496,7 +587,7 @@ impl Worker {
             Command::SetDisplay(display) => {
                 if display != self.display {
                     self.display = display;
-                    self.changed();
+                    self.images_changed();
                 }
             }
             Command::SetTargetSpp(target) => {
@@ -555,11 +646,19 @@ impl Worker {
         }
     }
 
+    /// Asks the UI for one redraw. (`request_repaint` would give two: egui answers an immediate
+    /// request with a second frame "to let things settle", and with a software rasterizer each
+    /// redraw of the window costs tens of milliseconds of the CPU the render needs; a request
+    /// with a delay, however short, is answered with one.)
+    fn wake_ui(&self) {
+        if let Some(context) = &self.repaint {
+            context.request_repaint_after(Duration::from_millis(1));
+        }
+    }
+
     fn event(&self, event: WorkerEvent) {
         let _ = self.events.send(event);
-        if let Some(context) = &self.repaint {
-            context.request_repaint();
-        }
+        self.wake_ui();
     }
 
     fn open_scene(&mut self, request: &SceneRequest) {
@@ -614,19 +713,21 @@ impl Worker {
         if self.reference.as_ref().is_some_and(|reference| (reference.width, reference.height) != (width, height)) {
             self.reference = None;
         }
-        self.lanes = std::iter::once(settings)
-            .chain(settings_b)
-            .map(|settings| Lane {
-                settings,
-                film: Film::new(width, height),
-                seconds: 0.0,
-                samples: 0,
-                rays: 0,
-                curve: 0,
-            })
-            .collect();
+        self.lanes =
+            std::iter::once(settings).chain(settings_b).map(|settings| Lane::new(settings, width, height)).collect();
         self.restart_all(true);
         self.event(WorkerEvent::SceneLoaded(Arc::new(info)));
+    }
+
+    /// A lane whose pass was interrupted by a command that then restarted nothing (a scene that
+    /// failed to load, settings equal to the current ones) lost its film: start it again on a
+    /// new curve, so the samples it had stay on the plot.
+    fn restart_interrupted(&mut self) {
+        for lane in 0..self.lanes.len() {
+            if self.lanes[lane].interrupted {
+                self.restart(lane, true);
+            }
+        }
     }
 
     fn restart_all(&mut self, new_curves: bool) {
@@ -640,6 +741,9 @@ impl Worker {
         self.restarts += 1;
         let state = &mut self.lanes[lane];
         state.film.clear();
+        state.interrupted = false;
+        state.started = Instant::now();
+        state.last_pass_end = state.started;
         state.seconds = 0.0;
         state.samples = 0;
         state.rays = 0;
@@ -662,7 +766,7 @@ impl Worker {
             state.curve = index;
         }
         self.relabel_curves();
-        self.changed();
+        self.images_changed();
     }
 
     /// Labels every curve with its settings; repeats of a label get a count, and in A/B mode
@@ -705,17 +809,31 @@ impl Worker {
         self.changed();
     }
 
-    fn render_pass(&mut self) {
-        let Some(bundle) = &self.scene else { return };
+    /// Renders one pass of the lane with fewer samples; false if a restarting command
+    /// interrupted it.
+    fn render_pass(&mut self) -> bool {
+        let Some(bundle) = &self.scene else { return true };
         let Some(index) = (0..self.lanes.len()).min_by_key(|&index| self.lanes[index].film.samples_per_pixel()) else {
-            return;
+            return true;
         };
         let lane = &mut self.lanes[index];
         let job =
             RenderJob { scene: &bundle.loaded.scene, camera: bundle.camera, settings: lane.settings, seed: self.seed };
         let start = Instant::now();
-        let pass = self.pool.install(|| job.render_pass(&mut lane.film, 1));
-        lane.seconds += start.elapsed().as_secs_f64();
+        let cancel = &self.cancel[index];
+        let Some(pass) = self.pool.install(|| job.render_pass_cancellable(&mut lane.film, 1, cancel)) else {
+            // The film is cleared; the command that interrupted the pass restarts the lane.
+            lane.interrupted = true;
+            lane.seconds = 0.0;
+            lane.samples = 0;
+            lane.rays = 0;
+            self.cancelled_passes += 1;
+            self.images = None;
+            self.dirty = true;
+            return false;
+        };
+        lane.last_pass_end = Instant::now();
+        lane.seconds += lane.last_pass_end.duration_since(start).as_secs_f64();
         lane.samples += pass.samples;
         lane.rays += pass.rays;
         let reference = self.reference.as_ref().map(|reference| reference.pixels.as_slice());
@@ -733,7 +851,9 @@ impl Worker {
         while self.pass_times.front().is_some_and(|&time| now.duration_since(time) > Duration::from_secs(1)) {
             self.pass_times.pop_front();
         }
+        self.images = None;
         self.dirty = true;
+        true
     }
 
     fn publish(&mut self) {
@@ -741,8 +861,14 @@ impl Worker {
         self.publish_now = false;
         self.last_publish = Instant::now();
         self.serial += 1;
-        let films: Vec<&Film> = self.lanes.iter().map(|lane| &lane.film).collect();
-        let (images, scale) = display_images(&films, self.display);
+        let (images, scale) = self
+            .images
+            .get_or_insert_with(|| {
+                let films: Vec<&Film> = self.lanes.iter().map(|lane| &lane.film).collect();
+                let (images, scale) = display_images(&films, self.display);
+                (images.into_iter().map(Arc::new).collect(), scale)
+            })
+            .clone();
         let reference = self.reference.as_ref().map(|reference| reference.pixels.as_slice());
         let probe = self.probe;
         let lanes = self
@@ -754,7 +880,8 @@ impl Worker {
                 label: self.curves.get(lane.curve).map(|curve| curve.label.clone()).unwrap_or_default(),
                 curve: lane.curve,
                 stats: LaneStats::measure(&lane.film, lane.seconds, lane.samples, lane.rays, reference),
-                image: Arc::new(image),
+                wall_seconds: lane.last_pass_end.duration_since(lane.started).as_secs_f64(),
+                image,
                 probe: probe
                     .filter(|&(x, y)| x < lane.film.width() && y < lane.film.height())
                     .map(|(x, y)| *lane.film.pixel(x, y)),
@@ -775,11 +902,10 @@ impl Worker {
             probe,
             reference: self.reference.as_ref().map(|reference| reference.name.clone()),
             passes_per_second,
+            cancelled_passes: self.cancelled_passes,
         };
         self.slot.publish(frame);
-        if let Some(context) = &self.repaint {
-            context.request_repaint();
-        }
+        self.wake_ui();
     }
 
     fn save(&self, stem: &Path, format: ImageFormat, exposure: f32) {

@@ -1,10 +1,15 @@
-//! The render worker without a UI: saving images, references and the true RMSE, seeds.
+//! The render worker without a UI: saving images, references and the true RMSE, seeds, and
+//! restarts that interrupt the pass in progress.
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
+use pathlab_render::settings::RenderSettings;
+use pathlab_render::strategy::DirectStrategy;
+use pathlab_viewer::config::run_label;
+use pathlab_viewer::display::{DisplayMode, DisplayOptions};
 use pathlab_viewer::image_io::{read_exr, ImageFormat};
-use pathlab_viewer::worker::{Command, Frame, SceneRequest, WorkerEvent, WorkerHandle, WorkerStatus};
+use pathlab_viewer::worker::{Command, Frame, SceneRequest, WorkerEvent, WorkerHandle, WorkerStatus, LANE_A};
 
 const TIMEOUT: Duration = Duration::from_secs(120);
 
@@ -89,4 +94,62 @@ fn a_missing_scene_fails_with_the_loaders_message() {
         WorkerEvent::SceneFailed(message) => assert!(message.contains("no/such/scene.toml"), "{message}"),
         other => panic!("expected SceneFailed, got {other:?}"),
     }
+}
+
+/// A pass at this size takes a second or more (786 432 camera paths of up to 64 segments with no
+/// roulette), so a command sent as soon as a pass begins arrives while it runs.
+fn slow_scene() -> SceneRequest {
+    SceneRequest {
+        path: cornell_box(),
+        size: Some((1024, 768)),
+        a_spec: Some("max-depth=64,rr=off".into()),
+        ..SceneRequest::default()
+    }
+}
+
+#[test]
+fn a_settings_change_interrupts_the_pass_in_progress() {
+    let worker = WorkerHandle::spawn(2, 0).expect("the worker starts");
+    worker.send(Command::OpenScene(slow_scene()));
+    let info = match next_event(&worker) {
+        WorkerEvent::SceneLoaded(info) => info,
+        other => panic!("expected SceneLoaded, got {other:?}"),
+    };
+    // The frame published when accumulation starts, just before the first pass.
+    let started = worker
+        .wait_for(TIMEOUT, |frame| frame.status == WorkerStatus::Rendering && frame.lanes[0].stats.spp == 0)
+        .expect("the first pass starts");
+    assert_eq!(started.cancelled_passes, 0);
+
+    let settings = RenderSettings { direct: DirectStrategy::Light, ..info.settings };
+    assert_ne!(settings, info.settings);
+    worker.send(Command::Configure { lane: LANE_A, settings });
+    let restarted =
+        worker.wait_for(TIMEOUT, |frame| frame.lanes[0].settings == settings).expect("a frame with the new settings");
+    // The first frame with the new settings comes before any pass of them, and the pass of the
+    // old settings that was running did not finish: it was interrupted, and none of its samples
+    // reached the film.
+    let lane = &restarted.lanes[0];
+    assert!(lane.stats.spp <= 1, "{} spp", lane.stats.spp);
+    assert_eq!(lane.stats.samples, u64::from(lane.stats.spp) * 1024 * 768, "only whole passes of the new settings");
+    assert_eq!(restarted.cancelled_passes, 1, "the pass in progress was interrupted");
+    assert_eq!(restarted.curves[lane.curve].base_label, run_label(&settings));
+    let old_curve = restarted.curves.iter().find(|curve| curve.base_label == run_label(&info.settings));
+    assert!(old_curve.is_some_and(|curve| curve.points.is_empty()), "the interrupted run has no points");
+}
+
+#[test]
+fn a_display_change_lets_the_pass_in_progress_finish() {
+    let worker = WorkerHandle::spawn(2, 0).expect("the worker starts");
+    worker.send(Command::OpenScene(slow_scene()));
+    assert!(matches!(next_event(&worker), WorkerEvent::SceneLoaded(_)));
+    worker
+        .wait_for(TIMEOUT, |frame| frame.status == WorkerStatus::Rendering && frame.lanes[0].stats.spp == 0)
+        .expect("the first pass starts");
+    let display = DisplayOptions { mode: DisplayMode::StdError, exposure: 1.0 };
+    worker.send(Command::SetDisplay(display));
+    worker.send(Command::SetPaused(true));
+    let frame = worker.wait_for(TIMEOUT, |frame| frame.display == display).expect("a frame with the new display");
+    assert_eq!(frame.cancelled_passes, 0, "a display change interrupts nothing");
+    assert_eq!(frame.lanes[0].stats.spp, 1, "the pass in progress finished");
 }
