@@ -52,12 +52,22 @@ pub struct ViewerOptions {
     pub screenshot: Option<ScreenshotRequest>,
     /// Print the UI frame rate and the worker's pass rate to stderr every second.
     pub log_fps: bool,
-    /// Refresh the image at most this many times a second while rendering (0: the default 30).
+    /// Refresh the image at most this many times a second while rendering (0: the default,
+    /// [`PREVIEW_HZ`] or [`SOFTWARE_PREVIEW_HZ`]).
     pub preview_hz: f64,
     /// Redraw continuously instead of when something changed (to measure the frame rate the
     /// UI sustains, as while dragging the divider).
     pub continuous: bool,
 }
+
+/// How often the image refreshes while rendering, by default.
+pub const PREVIEW_HZ: f64 = 30.0;
+
+/// The default refresh rate where the window is drawn by a software rasterizer (Mesa's
+/// llvmpipe or lavapipe): every redraw of the window costs the render CPU (on the 2-core test
+/// machine about 50 ms of CPU for 1280x800), so the image refreshes less often while input still
+/// redraws at once.
+pub const SOFTWARE_PREVIEW_HZ: f64 = 4.0;
 
 /// `--screenshot FILE --screenshot-after-spp N`.
 #[derive(Clone, Debug, PartialEq)]
@@ -86,9 +96,19 @@ struct FrameRate {
     /// Time spent building the UI (in `show`) and frames drawn since the last log line.
     busy: Duration,
     busy_frames: u32,
-    /// When the current run of A was first seen with samples, its curve, and its samples then:
-    /// the start of the wall-clock accumulation rate.
-    run_start: Option<(Instant, usize, u64)>,
+    /// The restart count of the last run whose reaching the target was logged.
+    target_logged: Option<u64>,
+}
+
+/// Samples of every lane over the wall-clock time of the run: the accumulation rate a user sees.
+fn wall_rate(frame: &Frame) -> f64 {
+    let samples: u64 = frame.lanes.iter().map(|lane| lane.stats.samples).sum();
+    let seconds = frame.lanes.iter().map(|lane| lane.wall_seconds).fold(0.0, f64::max);
+    if seconds > 0.0 {
+        samples as f64 / seconds
+    } else {
+        0.0
+    }
 }
 
 impl FrameRate {
@@ -121,6 +141,11 @@ pub struct ViewerApp {
     outcome: Outcome,
     repaint_sent: bool,
     scenes_loaded: u64,
+    /// Whether the window is cleared to the panels' fill before every frame (eframe, through
+    /// [`eframe::App::clear_color`]), so that the panels need not fill themselves.
+    cleared_to_panel_fill: bool,
+    /// The images the textures hold, to upload only what changed.
+    uploaded_images: Vec<Arc<ColorImage>>,
 }
 
 impl ViewerApp {
@@ -174,7 +199,20 @@ impl ViewerApp {
             outcome: Arc::new(Mutex::new(None)),
             repaint_sent: false,
             scenes_loaded: 0,
+            cleared_to_panel_fill: false,
+            uploaded_images: Vec::new(),
         })
+    }
+
+    /// Sets the default refresh rate of the image for a window drawn by a software rasterizer
+    /// or not, unless `--preview-hz` chose one; returns the rate in effect.
+    pub fn choose_preview_hz(&self, software: bool) -> f64 {
+        if self.options.preview_hz > 0.0 {
+            return self.options.preview_hz;
+        }
+        let hz = if software { SOFTWARE_PREVIEW_HZ } else { PREVIEW_HZ };
+        self.worker.send(Command::SetPublishInterval(Duration::from_secs_f64(1.0 / hz)));
+        hz
     }
 
     /// The shared outcome of a screenshot run (set when the screenshot is written or fails).
@@ -242,31 +280,45 @@ impl ViewerApp {
 
         let scene = self.scene.clone();
         let frame = self.frame.clone();
-        egui::Panel::top("toolbar").show(ui, |ui| {
+        // Under eframe the window is cleared to the panels' colour (`clear_color`), so the panels
+        // need not fill themselves: with a software rasterizer, filling the whole window once
+        // more per redraw costs about as much as everything else in it.
+        let (mut side, mut central) = (egui::Frame::side_top_panel(ui.style()), egui::Frame::central_panel(ui.style()));
+        if self.cleared_to_panel_fill {
+            side = side.fill(Color32::TRANSPARENT);
+            central = central.fill(Color32::TRANSPARENT);
+        }
+        egui::Panel::top("toolbar").frame(side).show(ui, |ui| {
             ui.add_space(2.0);
             toolbar_ui(ui, &mut self.state, scene.as_deref(), &mut actions);
             ui.add_space(1.0);
         });
-        egui::Panel::bottom("status").show(ui, |ui| {
+        egui::Panel::bottom("status").frame(side).show(ui, |ui| {
             status_bar_ui(ui, self.message.as_deref(), frame.as_deref(), self.ui_frames_per_second);
         });
-        egui::Panel::left("settings").resizable(true).default_size(345.0).min_size(260.0).max_size(520.0).show(
-            ui,
-            |ui| {
+        egui::Panel::left("settings")
+            .frame(side)
+            .resizable(true)
+            .default_size(345.0)
+            .min_size(260.0)
+            .max_size(520.0)
+            .show(ui, |ui| {
                 settings_panel_ui(ui, &mut self.state, scene.as_deref(), frame.as_deref(), &mut actions);
-            },
-        );
-        egui::Panel::right("statistics").resizable(true).default_size(440.0).min_size(320.0).max_size(760.0).show(
-            ui,
-            |ui| {
+            });
+        egui::Panel::right("statistics")
+            .frame(side)
+            .resizable(true)
+            .default_size(440.0)
+            .min_size(320.0)
+            .max_size(760.0)
+            .show(ui, |ui| {
                 ui.add_space(4.0);
                 ui.label(RichText::new("Statistics").strong());
                 stats_panel_ui(ui, frame.as_deref());
                 ui.separator();
                 plot_panel_ui(ui, &mut self.state, frame.as_deref(), &mut actions);
-            },
-        );
-        egui::CentralPanel::default().show(ui, |ui| {
+            });
+        egui::CentralPanel::default().frame(central).show(ui, |ui| {
             if let Some(error) = &self.error {
                 error_banner_ui(ui, error, &mut actions);
             }
@@ -336,15 +388,46 @@ impl ViewerApp {
             ..TextureOptions::NEAREST
         };
         self.textures.truncate(frame.lanes.len());
+        self.uploaded_images.truncate(frame.lanes.len());
         for (index, lane) in frame.lanes.iter().enumerate() {
+            // A frame that changed only the probe or the status shares its images with the last.
+            if self.uploaded_images.get(index).is_some_and(|image| Arc::ptr_eq(image, &lane.image)) {
+                continue;
+            }
             match self.textures.get_mut(index) {
                 Some(texture) => texture.set(Arc::clone(&lane.image), options),
                 None => {
                     self.textures.push(context.load_texture(format!("lane-{index}"), Arc::clone(&lane.image), options))
                 }
             }
+            match self.uploaded_images.get_mut(index) {
+                Some(image) => *image = Arc::clone(&lane.image),
+                None => self.uploaded_images.push(Arc::clone(&lane.image)),
+            }
         }
+        self.log_target_reached(&frame);
         self.frame = Some(frame);
+    }
+
+    /// With `--log-fps`, one line when a run reaches its target: the figures to compare with
+    /// `pathlab render --spp N` on the same settings.
+    fn log_target_reached(&mut self, frame: &Frame) {
+        if !self.options.log_fps
+            || frame.status != WorkerStatus::TargetReached
+            || self.frame_rate.target_logged == Some(frame.restarts)
+        {
+            return;
+        }
+        self.frame_rate.target_logged = Some(frame.restarts);
+        let samples: u64 = frame.lanes.iter().map(|lane| lane.stats.samples).sum();
+        let wall = frame.lanes.iter().map(|lane| lane.wall_seconds).fold(0.0, f64::max);
+        let render: f64 = frame.lanes.iter().map(|lane| lane.stats.seconds).sum();
+        eprintln!(
+            "pathlab-viewer: reached {} spp: {samples} samples in {wall:.2} s of wall time ({:.3} M samples/s), {render:.2} s in passes ({:.3} M samples/s)",
+            frame.target_spp,
+            wall_rate(frame) / 1e6,
+            samples as f64 / render.max(f64::MIN_POSITIVE) / 1e6
+        );
     }
 
     fn adopt_scene(&mut self, info: Arc<SceneInfo>) {
@@ -494,21 +577,7 @@ impl ViewerApp {
                 / frame.lanes.len().max(1) as f64;
             (frame.lanes.iter().map(|lane| lane.stats.spp).min().unwrap_or(0), frame.passes_per_second, rate)
         });
-        let total_samples = |frame: &Frame| frame.lanes.iter().map(|lane| lane.stats.samples).sum::<u64>();
-        let wall_rate = match (self.frame.as_deref(), self.frame_rate.run_start) {
-            (Some(frame), Some((start, curve, samples)))
-                if frame.lanes.first().is_some_and(|lane| lane.curve == curve) =>
-            {
-                (total_samples(frame) - samples) as f64 / now.duration_since(start).as_secs_f64()
-            }
-            (Some(frame), _) => {
-                if let Some(lane) = frame.lanes.first().filter(|lane| lane.stats.spp > 0) {
-                    self.frame_rate.run_start = Some((now, lane.curve, total_samples(frame)));
-                }
-                0.0
-            }
-            (None, _) => 0.0,
-        };
+        let wall_rate = self.frame.as_deref().map_or(0.0, wall_rate);
         let build_ms = 1e3 * self.frame_rate.busy.as_secs_f64() / f64::from(self.frame_rate.busy_frames.max(1));
         self.frame_rate.busy = Duration::ZERO;
         self.frame_rate.busy_frames = 0;
@@ -587,7 +656,12 @@ impl ViewerApp {
 
 impl eframe::App for ViewerApp {
     fn ui(&mut self, ui: &mut Ui, _frame: &mut eframe::Frame) {
+        self.cleared_to_panel_fill = true;
         self.show(ui);
+    }
+
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        visuals.panel_fill.to_normalized_gamma_f32()
     }
 }
 

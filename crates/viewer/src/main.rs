@@ -27,8 +27,9 @@ Usage: pathlab-viewer [SCENE] [options]
   --screenshot-after-spp N    ... once every configuration has N samples per pixel [default: 64]
   --log-fps                   print the UI frame rate and the render pass rate every second
   --continuous                redraw every frame, not only on change (to measure the frame rate)
-  --preview-hz N              refresh the image at most N times a second while rendering [default: 30];
-                              with a software rasterizer each refresh takes CPU from the render
+  --preview-hz N              refresh the image at most N times a second while rendering [default: 30,
+                              or 4 with a software rasterizer, where each refresh of the window takes
+                              CPU from the render]
   -h, --help                  this text
 
 SETTINGS keys, as in `pathlab render`: direct, indirect, heuristic, beta, cutoff-alpha,
@@ -164,11 +165,16 @@ fn main() -> ExitCode {
         "pathlab-viewer",
         native_options,
         Box::new(move |creation| {
-            if log_fps {
-                if let Some(render_state) = &creation.wgpu_render_state {
-                    let info = render_state.adapter.get_info();
+            let software = creation.wgpu_render_state.as_ref().is_some_and(|render_state| {
+                let info = render_state.adapter.get_info();
+                if log_fps {
                     eprintln!("pathlab-viewer: drawing with {} ({:?}, {})", info.name, info.backend, info.driver_info);
                 }
+                info.device_type == eframe::wgpu::DeviceType::Cpu
+            });
+            let preview_hz = app.choose_preview_hz(software);
+            if log_fps {
+                eprintln!("pathlab-viewer: refreshing the image at most {preview_hz} times a second while rendering");
             }
             Ok(Box::new(app))
         }),
