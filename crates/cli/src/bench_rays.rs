@@ -329,6 +329,13 @@ pub struct BenchLoadArgs {
 /// Runs `pathlab bench-load`: parse (OBJ and MTL), scene assembly (materials, normalisation,
 /// lights and the BVH), and the BVH build alone on the same triangles.
 pub fn run_load(args: &BenchLoadArgs) -> Result<()> {
+    let is_obj = args.mesh.extension().is_some_and(|extension| extension.eq_ignore_ascii_case("obj"));
+    if !is_obj {
+        anyhow::bail!(
+            "{}: bench-load times a bare OBJ mesh (parse, scene, BVH build); for a scene file, pass the OBJ it names",
+            args.mesh.display()
+        );
+    }
     let mut parse = Vec::new();
     let mut assemble = Vec::new();
     let mut build = Vec::new();

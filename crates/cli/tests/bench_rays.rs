@@ -84,5 +84,11 @@ fn bad_arguments_are_refused() {
     assert!(String::from_utf8_lossy(&output.stderr).contains("--count must be at least 1"));
     let output = pathlab(&["bench-load", "nowhere.obj"]);
     assert!(!output.status.success());
-    assert!(String::from_utf8_lossy(&output.stderr).contains("nowhere.obj"));
+    let message = String::from_utf8_lossy(&output.stderr);
+    assert!(message.contains("nowhere.obj"));
+    // The operating system's reason is given once, not once per level of the error chain.
+    assert_eq!(message.matches("os error").count(), 1, "{message}");
+    let output = pathlab(&["bench-load", &cornell()]);
+    assert!(!output.status.success());
+    assert!(String::from_utf8_lossy(&output.stderr).contains("bench-load times a bare OBJ mesh"));
 }
