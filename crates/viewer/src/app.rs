@@ -66,8 +66,9 @@ pub const PREVIEW_HZ: f64 = 30.0;
 /// The default refresh rate where the window is drawn by a software rasterizer (Mesa's
 /// llvmpipe or lavapipe): every redraw of the window costs the render CPU (on the 2-core test
 /// machine about 50 ms of CPU for 1280x800), so the image refreshes less often while input still
-/// redraws at once.
-pub const SOFTWARE_PREVIEW_HZ: f64 = 4.0;
+/// redraws at once. There, at 4 a second the viewer accumulated 73-83 % of `pathlab render`'s
+/// samples per second, at 2 a second 93-98 %.
+pub const SOFTWARE_PREVIEW_HZ: f64 = 2.0;
 
 /// `--screenshot FILE --screenshot-after-spp N`.
 #[derive(Clone, Debug, PartialEq)]

@@ -22,13 +22,14 @@ Usage: pathlab-viewer [SCENE] [options]
   --spp N                     stop at N samples per pixel
   --threads N                 render threads [default: one per core]
   --nice N                    nice value of the render threads, 0-19 [default: 10: the UI first]
-  --window WxH                window size in points [default: 1280x800]
+  --window WxH                window size in points [default: 1280x800, or 1024x640 with a software
+                              rasterizer, which spends CPU in proportion to the window's pixels]
   --screenshot FILE.png       save a screenshot of the window and exit ...
   --screenshot-after-spp N    ... once every configuration has N samples per pixel [default: 64]
   --log-fps                   print the UI frame rate and the render pass rate every second
   --continuous                redraw every frame, not only on change (to measure the frame rate)
   --preview-hz N              refresh the image at most N times a second while rendering [default: 30,
-                              or 4 with a software rasterizer, where each refresh of the window takes
+                              or 2 with a software rasterizer, where each refresh of the window takes
                               CPU from the render]
   -h, --help                  this text
 
@@ -37,8 +38,17 @@ light-pick, max-depth, rr, rr-depth, rr-prob.";
 
 struct Arguments {
     options: ViewerOptions,
-    window: (f32, f32),
+    /// `--window`, if given.
+    window: Option<(f32, f32)>,
 }
+
+/// The window's size unless `--window` says otherwise.
+const WINDOW: (f32, f32) = (1280.0, 800.0);
+
+/// The window's size where it is drawn by a software rasterizer, unless `--window` says
+/// otherwise: the rasterizer's CPU per redraw grows with the window's pixels, and at 1280x800
+/// the UI of the 2-core test machine (llvmpipe) fell below 20 frames a second while rendering.
+const SOFTWARE_WINDOW: (f32, f32) = (1024.0, 640.0);
 
 fn parse_size(text: &str, flag: &str) -> Result<(u32, u32), String> {
     let (width, height) = text.split_once(['x', 'X']).ok_or_else(|| format!("{flag} expects WxH, got `{text}`"))?;
@@ -51,7 +61,7 @@ fn parse_size(text: &str, flag: &str) -> Result<(u32, u32), String> {
 
 fn parse_arguments(arguments: impl Iterator<Item = String>) -> Result<Option<Arguments>, String> {
     let mut options = ViewerOptions { nice: 10, ..ViewerOptions::default() };
-    let mut window = (1280.0, 800.0);
+    let mut window = None;
     let mut screenshot: Option<PathBuf> = None;
     let mut after_spp: Option<u32> = None;
     let mut arguments = arguments.peekable();
@@ -94,7 +104,7 @@ fn parse_arguments(arguments: impl Iterator<Item = String>) -> Result<Option<Arg
             "--size" => options.size = Some(parse_size(&value()?, "--size")?),
             "--window" => {
                 let (width, height) = parse_size(&value()?, "--window")?;
-                window = (width as f32, height as f32);
+                window = Some((width as f32, height as f32));
             }
             "--spp" => options.target_spp = count(value()?)?,
             "--threads" => options.threads = count(value()?)? as usize,
@@ -155,12 +165,13 @@ fn main() -> ExitCode {
         renderer: eframe::Renderer::Wgpu,
         viewport: egui::ViewportBuilder::default()
             .with_title("pathlab viewer")
-            .with_inner_size([arguments.window.0, arguments.window.1])
+            .with_inner_size(<[f32; 2]>::from(arguments.window.unwrap_or(WINDOW)))
             .with_min_inner_size([900.0, 560.0])
             .with_drag_and_drop(true),
         ..Default::default()
     };
     let log_fps = app_logs_frame_rate(&app);
+    let window_given = arguments.window.is_some();
     let result = eframe::run_native(
         "pathlab-viewer",
         native_options,
@@ -172,6 +183,9 @@ fn main() -> ExitCode {
                 }
                 info.device_type == eframe::wgpu::DeviceType::Cpu
             });
+            if software && !window_given {
+                creation.egui_ctx.send_viewport_cmd(egui::ViewportCommand::InnerSize(SOFTWARE_WINDOW.into()));
+            }
             let preview_hz = app.choose_preview_hz(software);
             if log_fps {
                 eprintln!("pathlab-viewer: refreshing the image at most {preview_hz} times a second while rendering");
