@@ -96,8 +96,9 @@ fn a_missing_scene_fails_with_the_loaders_message() {
     }
 }
 
-/// A pass at this size takes a second or more (786 432 camera paths of up to 64 segments with no
-/// roulette), so a command sent as soon as a pass begins arrives while it runs.
+/// A pass at this size takes hundreds of milliseconds even on a fast machine (786 432 camera
+/// paths of up to 64 segments with no roulette), so a command sent as soon as a pass begins
+/// arrives while it runs.
 fn slow_scene() -> SceneRequest {
     SceneRequest {
         path: cornell_box(),
