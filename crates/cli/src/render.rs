@@ -14,6 +14,9 @@ use serde_json::json;
 use crate::args::{check_spp, resolve, thread_pool, EstimatorArgs, SceneArgs};
 use pathlab_render::image_io::{write_image, write_text, ImageFormat};
 
+/// A pass shorter than this is followed by one twice its size.
+const PASS_GROWTH_LIMIT: Duration = Duration::from_millis(100);
+
 /// Arguments of `pathlab render`.
 #[derive(Args, Debug)]
 pub struct RenderArgs {
@@ -88,15 +91,31 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let start = Instant::now();
     let mut rays = 0u64;
     let mut samples = 0u64;
+    // Passes double in size while they take under PASS_GROWTH_LIMIT: one-sample passes cost
+    // about 10 % in thread wake-ups and progress updates on the Cornell box, while passes of a
+    // fraction of a second keep the progress bar and `--time` fine-grained. The film does not
+    // depend on how samples are split into passes.
+    let mut pass_samples = 1u32;
     loop {
-        let done = match args.time {
-            Some(seconds) => film.samples_per_pixel() > 0 && start.elapsed() >= Duration::from_secs_f64(seconds),
-            None => film.samples_per_pixel() >= spp,
+        let this_pass = match args.time {
+            Some(seconds) => {
+                if film.samples_per_pixel() > 0 && start.elapsed() >= Duration::from_secs_f64(seconds) {
+                    break;
+                }
+                pass_samples
+            }
+            None => {
+                if film.samples_per_pixel() >= spp {
+                    break;
+                }
+                pass_samples.min(spp - film.samples_per_pixel())
+            }
         };
-        if done {
-            break;
+        let pass_start = Instant::now();
+        let pass = pool.install(|| job.render_pass(&mut film, this_pass));
+        if pass_start.elapsed() < PASS_GROWTH_LIMIT {
+            pass_samples = pass_samples.saturating_mul(2);
         }
-        let pass = pool.install(|| job.render_pass(&mut film, 1));
         rays += pass.rays;
         samples += pass.samples;
         progress.set_position(u64::from(film.samples_per_pixel()));
