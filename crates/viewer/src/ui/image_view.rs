@@ -134,7 +134,12 @@ fn legend_ui(ui: &Ui, rect: Rect, frame: &Frame, width: usize, height: usize, zo
         |x: f32, text: String| painter.text(pos2(x, middle), Align2::LEFT_CENTER, text, font.clone(), text_color);
     match mode {
         DisplayMode::Radiance => {
-            text_at(rect.left() + 4.0, format!("radiance · exposure {:+.1} EV · sRGB", frame.display.exposure));
+            // In a narrow image area the long form would run into the size on the right.
+            let exposure = frame.display.exposure;
+            let long = format!("radiance · exposure {exposure:+.1} EV · sRGB");
+            let long_width = painter.layout_no_wrap(long.clone(), font.clone(), text_color).size().x;
+            let fits = rect.left() + 4.0 + long_width + 8.0 <= size_rect.left();
+            text_at(rect.left() + 4.0, if fits { long } else { format!("{exposure:+.1} EV") });
         }
         DisplayMode::StdError | DisplayMode::RelativeVariance | DisplayMode::LightWeight => {
             let (low, high) = match (mode, frame.scale) {
