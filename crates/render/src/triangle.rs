@@ -8,8 +8,6 @@
 
 use glam::{Vec3, Vec3A};
 
-use crate::offset::gamma;
-
 /// A ray prepared for the watertight test: the dominant axis and the shear.
 #[derive(Clone, Copy, Debug)]
 pub struct ShearedRay {
@@ -118,17 +116,14 @@ impl TriangleVertices {
         }
         // Reject t within its own rounding error of zero (pbrt 4th ed., section 6.8.7): from an
         // origin on the triangle's plane, rounding alone can put a hit at a tiny positive t.
-        let max_z = az.abs().max(bz.abs()).max(cz.abs());
-        let max_x = ax.abs().max(bx.abs()).max(cx.abs());
-        let max_y = ay.abs().max(by.abs()).max(cy.abs());
-        let delta_z = gamma(3) * max_z;
-        let delta_x = gamma(5) * (max_x + max_z);
-        let delta_y = gamma(5) * (max_y + max_z);
-        let delta_edge = 2.0 * (gamma(2) * max_x * max_y + delta_y * max_x + delta_x * max_y);
-        let max_edge = u.abs().max(v.abs()).max(w.abs());
-        let delta_t = 3.0 * (gamma(3) * max_edge * max_z + delta_edge * max_z + delta_z * max_edge) / determinant.abs();
+        let magnitude = |values: [f32; 3]| f64::from(values.map(f32::abs).into_iter().fold(0.0, f32::max));
+        let delta_t = t_error_bound(
+            [magnitude([ax, bx, cx]), magnitude([ay, by, cy]), magnitude([az, bz, cz]), magnitude([u, v, w])],
+            f64::from(determinant),
+            f64::from(f32::EPSILON) * 0.5,
+        );
         let mut t = t;
-        if t <= delta_t {
+        if f64::from(t) <= delta_t {
             // The f32 bound cannot tell this t from zero. It is loose on large triangles: a ray
             // leaving a wall 0.007 above a 1024-wide floor meets the floor at t = 0.015 with a
             // bound of 0.028, and rejecting it let the ray through the floor (found against
@@ -164,22 +159,28 @@ impl TriangleVertices {
         }
         let (az, bz, cz) = (shear_z * a[Z], shear_z * b[Z], shear_z * c[Z]);
         let t = (u * az + v * bz + w * cz) / determinant;
-        let gamma = |operations: f64| {
-            let epsilon = f64::EPSILON * 0.5;
-            operations * epsilon / (1.0 - operations * epsilon)
-        };
-        let max_z = az.abs().max(bz.abs()).max(cz.abs());
-        let max_x = ax.abs().max(bx.abs()).max(cx.abs());
-        let max_y = ay.abs().max(by.abs()).max(cy.abs());
-        let delta_z = gamma(3.0) * max_z;
-        let delta_x = gamma(5.0) * (max_x + max_z);
-        let delta_y = gamma(5.0) * (max_y + max_z);
-        let delta_edge = 2.0 * (gamma(2.0) * max_x * max_y + delta_y * max_x + delta_x * max_y);
-        let max_edge = u.abs().max(v.abs()).max(w.abs());
-        let delta_t =
-            3.0 * (gamma(3.0) * max_edge * max_z + delta_edge * max_z + delta_z * max_edge) / determinant.abs();
+        let magnitude = |values: [f64; 3]| values.map(f64::abs).into_iter().fold(0.0, f64::max);
+        let delta_t = t_error_bound(
+            [magnitude([ax, bx, cx]), magnitude([ay, by, cy]), magnitude([az, bz, cz]), magnitude([u, v, w])],
+            determinant,
+            f64::EPSILON * 0.5,
+        );
         (t > delta_t).then_some(t as f32).filter(|&t| t > 0.0)
     }
+}
+
+/// The bound on the rounding error of the watertight test's t (pbrt 4th ed., section 6.8.7),
+/// for a test computed with unit roundoff `unit_roundoff` (2^-24 in f32, 2^-53 in f64), from
+/// the largest magnitudes of the sheared x, y and z of the three vertices and of the three edge
+/// functions. The bound itself is evaluated in f64, which only makes it more accurate.
+fn t_error_bound(maxima: [f64; 4], determinant: f64, unit_roundoff: f64) -> f64 {
+    let [max_x, max_y, max_z, max_edge] = maxima;
+    let gamma = |operations: f64| operations * unit_roundoff / (1.0 - operations * unit_roundoff);
+    let delta_z = gamma(3.0) * max_z;
+    let delta_x = gamma(5.0) * (max_x + max_z);
+    let delta_y = gamma(5.0) * (max_y + max_z);
+    let delta_edge = 2.0 * (gamma(2.0) * max_x * max_y + delta_y * max_x + delta_x * max_y);
+    3.0 * (gamma(3.0) * max_edge * max_z + delta_edge * max_z + delta_z * max_edge) / determinant.abs()
 }
 
 #[cfg(test)]
