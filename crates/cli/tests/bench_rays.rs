@@ -1,20 +1,11 @@
 //! `pathlab bench-rays` and `pathlab bench-load`: deterministic rays, a dump that agrees with the
 //! printed counts, and clear errors.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn pathlab(arguments: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pathlab")).args(arguments).output().expect("pathlab runs")
-}
+use std::process::Output;
 
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn cornell() -> String {
-    workspace().join("assets/scenes/cornell-box.toml").display().to_string()
-}
+use common::{cornell, pathlab, workspace};
 
 fn json(output: &Output) -> serde_json::Value {
     assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));

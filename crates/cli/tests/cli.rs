@@ -1,20 +1,12 @@
 //! The `pathlab` binary end to end: outputs, statistics, and clear errors for bad input, with no
 //! partial file left over a good one.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn pathlab(arguments: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pathlab")).args(arguments).output().expect("pathlab runs")
-}
+use std::path::PathBuf;
+use std::process::Output;
 
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn cornell() -> String {
-    workspace().join("assets/scenes/cornell-box.toml").display().to_string()
-}
+use common::{cornell, pathlab, workspace};
 
 fn folder(name: &str) -> PathBuf {
     let folder = std::env::temp_dir().join(format!("pathlab-cli-{name}-{}", std::process::id()));
