@@ -49,23 +49,8 @@ fn main() -> std::process::ExitCode {
     match outcome {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(error) => {
-            eprintln!("error: {}", error_message(&error));
+            eprintln!("error: {error:#}");
             std::process::ExitCode::FAILURE
         }
     }
-}
-
-/// The error and its causes on one line, each cause once: the renderer's errors already end
-/// with the text of their source (an I/O error's "No such file or directory"), which a plain
-/// `{:#}` would print a second time.
-fn error_message(error: &anyhow::Error) -> String {
-    let mut message = error.to_string();
-    for cause in error.chain().skip(1) {
-        let text = cause.to_string();
-        if !message.ends_with(&text) {
-            message.push_str(": ");
-            message.push_str(&text);
-        }
-    }
-    message
 }

@@ -5,14 +5,17 @@ use std::path::PathBuf;
 /// Everything that can go wrong while loading a scene or checking settings.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// A file could not be read.
-    #[error("{path}: cannot read: {source}")]
+    /// A file could not be read or written. The message ends with the operating system's
+    /// reason, so the reason is deliberately not also given as `source()`: a front end that
+    /// prints the chain (`{:#}`) would print it twice.
+    #[error("{path}: cannot {action}: {reason}")]
     Io {
         /// The file.
         path: PathBuf,
+        /// What was attempted ("read", "replace").
+        action: &'static str,
         /// What the operating system said.
-        #[source]
-        source: std::io::Error,
+        reason: std::io::Error,
     },
     /// A line of an OBJ or MTL file that does not parse or holds a value that cannot be used.
     #[error("{path}:{line}: {message}")]
@@ -44,6 +47,11 @@ impl Error {
     /// A parse error at `path:line`.
     pub(crate) fn parse(path: &std::path::Path, line: usize, message: impl Into<String>) -> Self {
         Self::Parse { path: path.to_path_buf(), line, message: message.into() }
+    }
+
+    /// `action` on the file at `path` failed with the operating system's `reason`.
+    pub(crate) fn io(path: &std::path::Path, action: &'static str, reason: std::io::Error) -> Self {
+        Self::Io { path: path.to_path_buf(), action, reason }
     }
 
     /// An error about the whole file at `path`.

@@ -96,5 +96,8 @@ fn write_through_temporary(path: &Path, write: impl FnOnce(&Path) -> std::result
         let _ = std::fs::remove_file(&temporary);
         return Err(Error::file(path, format!("cannot write: {message}")));
     }
-    std::fs::rename(&temporary, path).map_err(|source| Error::Io { path: path.to_path_buf(), source })
+    std::fs::rename(&temporary, path).map_err(|reason| {
+        let _ = std::fs::remove_file(&temporary);
+        Error::io(path, "replace", reason)
+    })
 }

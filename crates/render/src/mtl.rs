@@ -53,7 +53,7 @@ pub struct ResolvedMaterial {
 
 /// Parses the MTL file at `path`.
 pub fn load_mtl(path: &Path) -> Result<MtlLibrary> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|reason| Error::io(path, "read", reason))?;
     parse_mtl(&text, path)
 }
 

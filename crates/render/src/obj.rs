@@ -41,7 +41,7 @@ pub struct ObjMesh {
 
 /// Reads and parses the OBJ file at `path` and the MTL files it names.
 pub fn load_obj(path: &Path) -> Result<ObjMesh> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|reason| Error::io(path, "read", reason))?;
     parse_obj(&text, path)
 }
 
@@ -87,10 +87,10 @@ pub fn parse_obj(text: &str, path: &Path) -> Result<ObjMesh> {
                 for name in &arguments {
                     let library_path = directory.join(name);
                     let library = load_mtl(&library_path).map_err(|error| match error {
-                        Error::Io { source, .. } => Error::parse(
+                        Error::Io { reason, .. } => Error::parse(
                             path,
                             line_number,
-                            format!("cannot read material library {}: {source}", library_path.display()),
+                            format!("cannot read material library {}: {reason}", library_path.display()),
                         ),
                         other => other,
                     })?;

@@ -111,7 +111,7 @@ pub fn load_scene(path: &Path) -> Result<LoadedScene> {
 }
 
 fn load_scene_file(path: &Path) -> Result<LoadedScene> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|reason| Error::io(path, "read", reason))?;
     let parsed: SceneFileText = toml::from_str(&text).map_err(|error| {
         let line = error.span().map(|span| text[..span.start].lines().count().max(1));
         let message = error.message().to_string();
