@@ -4,10 +4,9 @@
 //! t_max". Deterministic (exact comparison of the same floating-point computation); the rays,
 //! triangles and distances come from the counter-based sampler with fixed seeds.
 //!
-//! The soups live at scene-space size (about 1024, as `Scene` normalises every scene), where
-//! obvhs's fixed near limit of 1e-4 (see `bvh.rs`) is far below any distance a random ray meets;
-//! rays whose brute-force hit is closer than 1e-2 are skipped, and counted so that a skip cannot
-//! hide the test.
+//! The soups live at scene-space size (about 1024, as `Scene` normalises every scene), and also
+//! scaled by 2^-24 and 2^24: the traversal clips at the ray's own interval, not at a fixed
+//! distance (obvhs's own node test starts at 1e-4 and would miss every hit of the small copy).
 
 use glam::Vec3;
 use pathlab_render::bvh::Bvh;
@@ -71,25 +70,30 @@ fn brute_force_closest(triangles: &[TriangleVertices], ray: &ShearedRay, t_max: 
 }
 
 fn assert_bvh_matches_brute_force(triangles: &[[Vec3; 3]], rays: u64, seed: u64) {
+    assert_scaled_bvh_matches_brute_force(triangles, rays, seed, 1.0);
+}
+
+/// The comparison on the triangles and ray origins times `scale` (a power of two, so that the
+/// scaled soup is exactly the same geometry).
+fn assert_scaled_bvh_matches_brute_force(triangles: &[[Vec3; 3]], rays: u64, seed: u64, scale: f32) {
+    let triangles: Vec<[Vec3; 3]> = triangles.iter().map(|triangle| triangle.map(|vertex| vertex * scale)).collect();
+    let triangles = triangles.as_slice();
     let bvh = Bvh::build(triangles);
     let vertices: Vec<TriangleVertices> =
         triangles.iter().map(|[a, b, c]| TriangleVertices([(*a).into(), (*b).into(), (*c).into()])).collect();
-    let (mut hits, mut skipped, mut occluded_count) = (0, 0, 0);
+    let (mut hits, mut occluded_count) = (0, 0);
     for index in 0..rays {
         let (origin, direction) = ray(index, seed);
+        let origin = origin * scale;
         let sheared = ShearedRay::new(origin, direction);
         let expected = brute_force_closest(&vertices, &sheared, f32::INFINITY);
-        if expected.is_some_and(|(_, t)| t < 1e-2) {
-            skipped += 1;
-            continue;
-        }
         let found = bvh.closest_hit(origin, direction, f32::INFINITY).map(|hit| (hit.triangle, hit.hit.t));
         assert_eq!(found, expected, "{} triangles, ray {index}: {origin} + t {direction}", triangles.len());
         hits += usize::from(expected.is_some());
         // A finite t_max on both queries: before, at and after the closest hit, and arbitrary.
         let mut stream = SampleStream::new(seed, index, 2);
-        let closest_t = expected.map_or(EXTENT, |(_, t)| t);
-        for t_max in [0.5 * closest_t, closest_t, closest_t * 1.001, 2.0 * EXTENT * stream.next_1d()] {
+        let closest_t = expected.map_or(EXTENT * scale, |(_, t)| t);
+        for t_max in [0.5 * closest_t, closest_t, closest_t * 1.001, 2.0 * EXTENT * scale * stream.next_1d()] {
             let bounded = brute_force_closest(&vertices, &sheared, t_max);
             let found = bvh.closest_hit(origin, direction, t_max).map(|hit| (hit.triangle, hit.hit.t));
             assert_eq!(found, bounded, "ray {index} with t_max {t_max}");
@@ -98,7 +102,6 @@ fn assert_bvh_matches_brute_force(triangles: &[[Vec3; 3]], rays: u64, seed: u64)
             occluded_count += usize::from(occluded);
         }
     }
-    assert!(skipped * 100 <= rays, "{skipped} of {rays} rays skipped");
     // Both answers must occur, or the comparison says little.
     if triangles.len() > 100 {
         assert!(hits * 10 > rays as usize && hits < rays as usize, "{hits} of {rays} rays hit");
@@ -109,6 +112,14 @@ fn assert_bvh_matches_brute_force(triangles: &[[Vec3; 3]], rays: u64, seed: u64)
 #[test]
 fn closest_hit_and_occlusion_match_brute_force_on_a_large_soup() {
     assert_bvh_matches_brute_force(&triangle_soup(3000, 1), 1000, 2);
+}
+
+#[test]
+fn closest_hit_and_occlusion_match_brute_force_at_tiny_and_huge_scales() {
+    let soup = triangle_soup(3000, 1);
+    for scale in [2f32.powi(-24), 2f32.powi(24)] {
+        assert_scaled_bvh_matches_brute_force(&soup, 400, 4, scale);
+    }
 }
 
 #[test]

@@ -1,21 +1,22 @@
 //! The acceleration structure: obvhs's compressed wide BVH (CWBVH, Ylitie et al. 2017) over the
-//! scene's triangles, traversed with our own watertight triangle test.
+//! scene's triangles, traversed with our own node test (`bvh_traversal.rs`) and our own
+//! watertight triangle test (`triangle.rs`).
 //!
-//! Two pitfalls of obvhs 0.4 shape this file (read in its source, `cwbvh/node.rs`): its node test
-//! ignores `ray.tmin` and starts at a fixed 1e-4, and its triangle test is not watertight. The
-//! first is handled by the scene's scale normalisation (`scene.rs`): in scene space the 1e-4 is
-//! about 1e-7 of the scene's size, the order of the floating-point error of a hit point itself.
+//! obvhs 0.4's own node test starts every ray at a fixed 1e-4 and its triangle test is not
+//! watertight (read in its source, `cwbvh/node.rs`); neither is used here. The scene's scale
+//! normalisation (`scene.rs`) still matters for the rounding bounds of hit points.
 
 use std::cell::RefCell;
 use std::time::Duration;
 
-use glam::{UVec2, Vec3, Vec3A};
+use glam::{Vec3, Vec3A};
 use obvhs::cwbvh::builder::build_cwbvh_from_tris;
 use obvhs::cwbvh::{CwBvh, Traversal};
 use obvhs::ray::Ray;
 use obvhs::triangle::Triangle;
 pub use obvhs::BvhBuildParams;
 
+use crate::bvh_traversal;
 use crate::triangle::{ShearedRay, TriangleHit, TriangleVertices};
 
 /// A BVH plus the triangles it indexes, stored in BVH leaf order for locality.
@@ -70,17 +71,9 @@ impl Bvh {
     pub fn closest_hit(&self, origin: Vec3, direction: Vec3, t_max: f32) -> Option<BvhHit> {
         let direction = without_negative_zeros(direction);
         let sheared = ShearedRay::new(origin, direction);
-        let mut ray = Ray::new(origin.into(), direction.into(), 0.0, t_max);
-        let mut closest: Option<(usize, TriangleHit)> = None;
-        with_traversal(ray.direction, |state| {
-            let mut node;
-            obvhs::traverse!(self.cwbvh, node, *state, node.intersect_ray(&ray, state.oct_inv4), {
-                let slot = state.primitive_id as usize;
-                if let Some(hit) = self.ordered_triangles[slot].intersect(&sheared, ray.tmax) {
-                    ray.tmax = hit.t;
-                    closest = Some((slot, hit));
-                }
-            });
+        let ray = Ray::new(origin.into(), direction.into(), 0.0, t_max);
+        let closest = with_traversal(ray.direction, |state| {
+            bvh_traversal::closest_hit(&self.cwbvh, &self.ordered_triangles, state, &ray, &sheared)
         });
         closest.map(|(slot, hit)| BvhHit { triangle: self.triangle_ids[slot], hit })
     }
@@ -92,20 +85,9 @@ impl Bvh {
         let direction = without_negative_zeros(direction);
         let sheared = ShearedRay::new(origin, direction);
         let ray = Ray::new(origin.into(), direction.into(), 0.0, t_max);
-        let mut occluded = false;
         with_traversal(ray.direction, |state| {
-            let mut node;
-            // The macro's primitive block sits in an inner loop: leave the whole traversal.
-            'traversal: {
-                obvhs::traverse!(self.cwbvh, node, *state, node.intersect_ray(&ray, state.oct_inv4), {
-                    if self.ordered_triangles[state.primitive_id as usize].intersect(&sheared, t_max).is_some() {
-                        occluded = true;
-                        break 'traversal;
-                    }
-                });
-            }
-        });
-        occluded
+            bvh_traversal::occluded(&self.cwbvh, &self.ordered_triangles, state, &ray, &sheared)
+        })
     }
 
     /// True when `other` has the same tree and the same leaf order: two builds of one mesh must be

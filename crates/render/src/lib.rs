@@ -19,6 +19,7 @@
 //! `pathlab-testkit`.
 
 pub mod bvh;
+mod bvh_traversal;
 pub mod camera;
 pub mod distribution;
 pub mod environment;

@@ -2,8 +2,8 @@
 //!
 //! Geometry is moved at load into a normalised "scene space": scaled by a power of two so that its
 //! largest extent is about 1024. Radiance is invariant under a uniform scale, so images do not
-//! change; what changes is that obvhs's fixed 1e-4 near limit becomes ~1e-7 of the scene size, the
-//! order of f32 rounding of a hit point, for scenes of size 1e-6 and 1e6 alike. A power of two
+//! change; what changes is that areas, squared distances and pdfs stay far from f32's underflow
+//! and overflow, for scenes of size 1e-6 and 1e6 alike. A power of two
 //! is exact in floating point, and the scene is deliberately not re-centred: moving a light
 //! 1e-6 in front of a wall at z = 0 to z = -512 would leave four floats between them.
 
