@@ -136,3 +136,36 @@ fn closest_hit_and_occlusion_match_brute_force_on_tiny_scenes() {
         assert_bvh_matches_brute_force(&triangles, 2000, 200 + count);
     }
 }
+
+/// Rays aimed exactly at the corners and edge midpoints of axis-aligned triangles on an integer
+/// grid: the hit lies on the face of its leaf's box, where the slab distances of two axes meet
+/// and rounding alone can order them the wrong way; the far distances are widened for that.
+#[test]
+fn rays_aimed_at_box_corners_find_the_triangle_there() {
+    let mut triangles = Vec::new();
+    for i in 0..16 {
+        for j in 0..16 {
+            let (x, z) = (i as f32 * 64.0, j as f32 * 64.0);
+            let y = ((i * 7 + j * 3) % 5) as f32 * 16.0;
+            triangles.push([Vec3::new(x, y, z), Vec3::new(x + 48.0, y, z), Vec3::new(x, y, z + 48.0)]);
+            triangles.push([Vec3::new(x, y + 8.0, z), Vec3::new(x, y + 40.0, z), Vec3::new(x, y + 8.0, z + 40.0)]);
+        }
+    }
+    let bvh = Bvh::build(&triangles);
+    let vertices: Vec<TriangleVertices> =
+        triangles.iter().map(|[a, b, c]| TriangleVertices([(*a).into(), (*b).into(), (*c).into()])).collect();
+    let mut checked = 0;
+    for (index, [a, b, c]) in triangles.iter().enumerate() {
+        for target in [*a, *b, *c, (*a + *b) * 0.5, (*b + *c) * 0.5, (*a + *c) * 0.5] {
+            let mut stream = SampleStream::new(9, index as u64, 0);
+            let origin = target + (Vec3::new(stream.next_1d(), stream.next_1d(), stream.next_1d()) - 0.5) * 300.0;
+            let direction = (target - origin).normalize();
+            let sheared = ShearedRay::new(origin, direction);
+            let expected = brute_force_closest(&vertices, &sheared, f32::INFINITY);
+            let found = bvh.closest_hit(origin, direction, f32::INFINITY).map(|hit| (hit.triangle, hit.hit.t));
+            assert_eq!(found, expected, "ray {origin} + t {direction} at {target}");
+            checked += usize::from(expected.is_some());
+        }
+    }
+    assert!(checked > triangles.len() * 3, "{checked} rays hit");
+}

@@ -6,9 +6,11 @@
 //! its source (`cwbvh/simd.rs`, `cwbvh/node.rs`):
 //! - it clips every child's interval at a fixed distance of 1e-4, so hits closer than that are
 //!   lost whatever the scene's size; here the ray's own interval (0, t_max) is used;
-//! - its far distances are not widened for rounding, so a ray grazing the face of a child box can
-//!   miss the box of the triangle it hits; here the far distance is scaled by 1 + 2 gamma(3), the
-//!   conservative slab test of pbrt-v4 (`Bounds3::IntersectP`, section 6.8.2 of the 4th edition);
+//! - its slab distances are not widened for rounding, so a ray through the edge or corner of a
+//!   child box can miss the box of the triangle it hits there (`tests/bvh_brute_force.rs` aims
+//!   rays at such corners); here near and far distances are moved apart by a bound on their
+//!   rounding error, in the spirit of pbrt-v4's conservative slab test (section 6.8.2 of the 4th
+//!   edition), whose relative form assumes exact planes;
 //! - it is written for SSE2 four lanes at a time, building floats from bytes one at a time.
 //!
 //! The test below is plain Rust over the eight children, laid out so that the compiler turns it
@@ -27,11 +29,11 @@ use obvhs::ray::Ray;
 
 use crate::triangle::{ShearedRay, TriangleHit, TriangleVertices};
 
-/// Factor on each child's far distance that covers the rounding of the slab test: 1 + 2 gamma(3)
-/// with gamma(n) = n u / (1 - n u) and u = 2^-24 (pbrt-v4, `Bounds3::IntersectP`).
-const FAR_SCALE: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
-// 1 + 3.6e-7 must not round to 1 in f32.
-const _: () = assert!(FAR_SCALE > 1.0);
+/// Relative rounding error of a slab distance as computed below, gamma(8) = 8 u / (1 - 8 u) with
+/// u = 2^-24 (Higham's gamma_n, as pbrt-v4 uses it): seven rounded operations lead to it (the
+/// inverse direction, p - o, two products by it, the byte's product, the sum, the slack's own sum)
+/// and one more covers the slack's computation.
+const SLAB_GAMMA: f32 = 8.0 * (f32::EPSILON * 0.5) / (1.0 - 8.0 * (f32::EPSILON * 0.5));
 
 /// The closest hit of `ray` in (0, `ray.tmax`) among `triangles` (in BVH slot order), as the slot
 /// and the hit. `state` must have been reset for the ray's direction.
@@ -105,19 +107,30 @@ fn child_hit_mask(node: &CwBvhNode, ray: &Ray, negative: [bool; 3], t_max: f32, 
     // the grid once, so each slab distance is one multiply-add per byte.
     let scale = node.compute_extent() * ray.inv_direction;
     let offset = (Vec3A::from(node.p) - ray.origin) * ray.inv_direction;
+    // Each distance is byte * scale + offset with |byte| <= 255: its rounding error is at most
+    // gamma(8) (255 |scale| + |offset|) on that axis, and near and far distances are moved apart
+    // by that much, so a ray meeting a child box exactly at an edge or corner (where two axes'
+    // distances are equal) still enters it. The error is absolute, not relative to t: offset and
+    // byte * scale can nearly cancel, and pbrt's relative 1 + 2 gamma(3) on t_far assumes the
+    // planes are exact, which quantised planes p + q e are not.
+    let slack = (scale.abs() * 255.0 + offset.abs()) * SLAB_GAMMA;
+    let (offset_near, offset_far) = (offset - slack, offset + slack);
     let near_far = |min: &[u8; 8], max: &[u8; 8], negative: bool| if negative { (*max, *min) } else { (*min, *max) };
     let (near_x, far_x) = near_far(&node.child_min_x, &node.child_max_x, negative[0]);
     let (near_y, far_y) = near_far(&node.child_min_y, &node.child_max_y, negative[1]);
     let (near_z, far_z) = near_far(&node.child_min_z, &node.child_max_z, negative[2]);
     let slab = |bytes: [u8; 8], scale: f32, offset: f32| bytes.map(|byte| f32::from(byte) * scale + offset);
-    let (near_x, near_y, near_z) =
-        (slab(near_x, scale.x, offset.x), slab(near_y, scale.y, offset.y), slab(near_z, scale.z, offset.z));
+    let (near_x, near_y, near_z) = (
+        slab(near_x, scale.x, offset_near.x),
+        slab(near_y, scale.y, offset_near.y),
+        slab(near_z, scale.z, offset_near.z),
+    );
     let (far_x, far_y, far_z) =
-        (slab(far_x, scale.x, offset.x), slab(far_y, scale.y, offset.y), slab(far_z, scale.z, offset.z));
+        (slab(far_x, scale.x, offset_far.x), slab(far_y, scale.y, offset_far.y), slab(far_z, scale.z, offset_far.z));
     let mut hit_lanes = 0u32;
     for lane in 0..8 {
         let t_near = larger(larger(near_x[lane], near_y[lane]), larger(near_z[lane], 0.0));
-        let t_far = smaller(smaller(far_x[lane], far_y[lane]), far_z[lane]) * FAR_SCALE;
+        let t_far = smaller(smaller(far_x[lane], far_y[lane]), far_z[lane]);
         hit_lanes |= u32::from(t_near <= smaller(t_far, t_max)) << lane;
     }
     spread_hits(node, hit_lanes, oct_inv4)
