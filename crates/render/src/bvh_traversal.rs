@@ -119,19 +119,20 @@ fn child_hit_mask(node: &CwBvhNode, ray: &Ray, negative: [bool; 3], t_max: f32, 
     let (near_x, far_x) = near_far(&node.child_min_x, &node.child_max_x, negative[0]);
     let (near_y, far_y) = near_far(&node.child_min_y, &node.child_max_y, negative[1]);
     let (near_z, far_z) = near_far(&node.child_min_z, &node.child_max_z, negative[2]);
-    let slab = |bytes: [u8; 8], scale: f32, offset: f32| bytes.map(|byte| f32::from(byte) * scale + offset);
-    let (near_x, near_y, near_z) = (
-        slab(near_x, scale.x, offset_near.x),
-        slab(near_y, scale.y, offset_near.y),
-        slab(near_z, scale.z, offset_near.z),
-    );
-    let (far_x, far_y, far_z) =
-        (slab(far_x, scale.x, offset_far.x), slab(far_y, scale.y, offset_far.y), slab(far_z, scale.z, offset_far.z));
+    // One loop over the eight children with every operand a plain array element, which the
+    // compiler turns into eight-lane code (`[u8; 8]::map` per axis was not vectorised).
     let mut hit_lanes = 0u32;
     for lane in 0..8 {
-        let t_near = larger(larger(near_x[lane], near_y[lane]), larger(near_z[lane], 0.0));
-        let t_far = smaller(smaller(far_x[lane], far_y[lane]), far_z[lane]);
-        hit_lanes |= u32::from(t_near <= smaller(t_far, t_max)) << lane;
+        let slab = |byte: u8, scale: f32, offset: f32| f32::from(byte) * scale + offset;
+        let t_near = larger(
+            larger(slab(near_x[lane], scale.x, offset_near.x), slab(near_y[lane], scale.y, offset_near.y)),
+            larger(slab(near_z[lane], scale.z, offset_near.z), 0.0),
+        );
+        let t_far = smaller(
+            smaller(slab(far_x[lane], scale.x, offset_far.x), slab(far_y[lane], scale.y, offset_far.y)),
+            smaller(slab(far_z[lane], scale.z, offset_far.z), t_max),
+        );
+        hit_lanes |= u32::from(t_near <= t_far) << lane;
     }
     spread_hits(node, hit_lanes, oct_inv4)
 }
@@ -162,12 +163,16 @@ fn smaller(a: f32, b: f32) -> f32 {
 #[inline(always)]
 fn spread_hits(node: &CwBvhNode, hit_lanes: u32, oct_inv4: u32) -> u32 {
     let (child_bits8, bit_index8) = node.get_child_and_index_bits(oct_inv4);
+    // Over the children hit only (a ray meets two or three of eight on average): a loop over all
+    // eight lanes cost more than the slab test itself.
+    let mut remaining = hit_lanes;
     let mut hit_mask = 0;
-    for lane in 0..8 {
-        let hit = (hit_lanes >> lane) & 1;
+    while remaining != 0 {
+        let lane = remaining.trailing_zeros();
+        remaining &= remaining - 1;
         let child_bits = (child_bits8 >> (8 * lane)) as u32 & 0xff;
         let bit_index = (bit_index8 >> (8 * lane)) as u32 & 0x1f;
-        hit_mask |= (child_bits * hit) << bit_index;
+        hit_mask |= child_bits << bit_index;
     }
     hit_mask
 }
