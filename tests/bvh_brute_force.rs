@@ -79,8 +79,7 @@ fn assert_scaled_bvh_matches_brute_force(triangles: &[[Vec3; 3]], rays: u64, see
     let triangles: Vec<[Vec3; 3]> = triangles.iter().map(|triangle| triangle.map(|vertex| vertex * scale)).collect();
     let triangles = triangles.as_slice();
     let bvh = Bvh::build(triangles);
-    let vertices: Vec<TriangleVertices> =
-        triangles.iter().map(|[a, b, c]| TriangleVertices([(*a).into(), (*b).into(), (*c).into()])).collect();
+    let vertices: Vec<TriangleVertices> = triangles.iter().map(|[a, b, c]| TriangleVertices([*a, *b, *c])).collect();
     let (mut hits, mut occluded_count) = (0, 0);
     for index in 0..rays {
         let (origin, direction) = ray(index, seed);
@@ -152,8 +151,7 @@ fn rays_aimed_at_box_corners_find_the_triangle_there() {
         }
     }
     let bvh = Bvh::build(&triangles);
-    let vertices: Vec<TriangleVertices> =
-        triangles.iter().map(|[a, b, c]| TriangleVertices([(*a).into(), (*b).into(), (*c).into()])).collect();
+    let vertices: Vec<TriangleVertices> = triangles.iter().map(|[a, b, c]| TriangleVertices([*a, *b, *c])).collect();
     let mut checked = 0;
     for (index, [a, b, c]) in triangles.iter().enumerate() {
         for target in [*a, *b, *c, (*a + *b) * 0.5, (*b + *c) * 0.5, (*a + *c) * 0.5] {

@@ -59,7 +59,7 @@ impl Bvh {
             .iter()
             .map(|&id| {
                 let [v0, v1, v2] = triangles[id as usize];
-                TriangleVertices([Vec3A::from(v0), Vec3A::from(v1), Vec3A::from(v2)])
+                TriangleVertices([v0, v1, v2])
             })
             .collect();
         let triangle_ids = cwbvh.primitive_indices.clone();

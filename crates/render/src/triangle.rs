@@ -51,9 +51,10 @@ impl ShearedRay {
     }
 }
 
-/// A triangle's three vertices, laid out for intersection.
+/// A triangle's three vertices, packed (36 bytes, not 48 as three `Vec3A`): the BVH stores one
+/// per slot, and on large meshes loading them is the traversal's largest single cost.
 #[derive(Clone, Copy, Debug)]
-pub struct TriangleVertices(pub [Vec3A; 3]);
+pub struct TriangleVertices(pub [Vec3; 3]);
 
 /// Where a ray meets a triangle.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -85,7 +86,7 @@ impl TriangleVertices {
         ray: &ShearedRay,
         t_max: f32,
     ) -> Option<TriangleHit> {
-        let [a, b, c] = self.0.map(|vertex| (vertex - ray.origin).to_array());
+        let [a, b, c] = self.0.map(|vertex| (Vec3A::from(vertex) - ray.origin).to_array());
         let (ax, ay) = (a[X] - ray.shear_x * a[Z], a[Y] - ray.shear_y * a[Z]);
         let (bx, by) = (b[X] - ray.shear_x * b[Z], b[Y] - ray.shear_y * b[Z]);
         let (cx, cy) = (c[X] - ray.shear_x * c[Z], c[Y] - ray.shear_y * c[Z]);
@@ -189,10 +190,10 @@ mod tests {
 
     fn square() -> [TriangleVertices; 2] {
         let corners = [
-            Vec3A::new(-1.0, -1.0, 0.0),
-            Vec3A::new(1.0, -1.0, 0.0),
-            Vec3A::new(1.0, 1.0, 0.0),
-            Vec3A::new(-1.0, 1.0, 0.0),
+            Vec3::new(-1.0, -1.0, 0.0),
+            Vec3::new(1.0, -1.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(-1.0, 1.0, 0.0),
         ];
         [TriangleVertices([corners[0], corners[1], corners[2]]), TriangleVertices([corners[0], corners[2], corners[3]])]
     }
@@ -204,9 +205,7 @@ mod tests {
         let direction = Vec3::new(0.0, 0.0, -1.0);
         let hit = first.intersect(&ShearedRay::new(origin, direction), f32::INFINITY).expect("hit");
         assert!((hit.t - 2.0).abs() < 1e-6);
-        let point = Vec3::from(first.0[0]) * hit.barycentric.x
-            + Vec3::from(first.0[1]) * hit.barycentric.y
-            + Vec3::from(first.0[2]) * hit.barycentric.z;
+        let point = first.0[0] * hit.barycentric.x + first.0[1] * hit.barycentric.y + first.0[2] * hit.barycentric.z;
         assert!((point - (origin + direction * hit.t)).length() < 1e-6);
         // From behind, too: triangles are two-sided for intersection.
         let behind = first.intersect(&ShearedRay::new(Vec3::new(0.5, -0.25, -2.0), Vec3::Z), 10.0);
@@ -221,9 +220,9 @@ mod tests {
         // the back wall 0.0069 above the floor; Embree hits the floor at t = 0.0150863, the
         // f32 bound on t alone (0.028) would reject it.
         let floor = TriangleVertices([
-            Vec3A::new(-512.0, 0.0, -512.0),
-            Vec3A::new(512.0, 0.0, 512.0),
-            Vec3A::new(512.0, 0.0, -512.0),
+            Vec3::new(-512.0, 0.0, -512.0),
+            Vec3::new(512.0, 0.0, 512.0),
+            Vec3::new(512.0, 0.0, -512.0),
         ]);
         let origin = Vec3::new(-455.696_23, 0.006_896_973, -511.999_63);
         let direction = Vec3::new(-0.582_961_86, -0.457_166_58, 0.671_680_1);
