@@ -40,6 +40,21 @@ pub enum Mis1dError {
     /// No samples requested.
     #[error("the number of samples must be at least 1")]
     ZeroSamples,
+    /// No replicas requested.
+    #[error("replicas must be at least 1, got 0")]
+    ZeroReplicas,
+    /// The replicas of a stratified or Sobol run must be of equal size.
+    #[error(
+        "samples {samples} is not a multiple of replicas {replicas}: sampler={sampler} estimates the error from equal replicas, each taking every {replicas}th sample"
+    )]
+    SamplesNotMultipleOfReplicas {
+        /// Samples per estimator.
+        samples: u64,
+        /// Replicas asked for.
+        replicas: u32,
+        /// The sampler's name.
+        sampler: &'static str,
+    },
     /// The power heuristic's exponent is infinite or not a number.
     #[error("beta must be a finite number, got {0}")]
     InvalidBeta(f32),

@@ -1,10 +1,14 @@
-//! A laboratory run: the parameters of one problem, checked together, and the report of all
-//! seven estimators on it, in [`Estimator::all`] order.
+//! A laboratory run: the parameters of one problem and its sampler, checked together, and the
+//! report of all seven estimators on it, in [`Estimator::all`] order.
+
+use pathlab_render::film::ErrorEstimate;
+use pathlab_render::sampler::Sampler;
 
 use crate::error::Mis1dError;
 use crate::estimator::Estimator;
 use crate::problem::Mis1dProblem;
 use crate::run::EstimatorRun;
+use crate::sample_source::SampleSource;
 
 /// Everything one laboratory run needs.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -17,8 +21,13 @@ pub struct Mis1dConfig {
     pub b: f64,
     /// Samples per estimator.
     pub samples: u64,
-    /// Seed of every random stream.
+    /// Seed of every randomisation.
     pub seed: u64,
+    /// How the numbers of each estimator's samples are placed.
+    pub sampler: Sampler,
+    /// Independently randomised replicas of the stratified and Sobol samplers (ignored by the
+    /// independent one).
+    pub replicas: u32,
     /// Exponent of the power heuristic.
     pub beta: f32,
     /// Threshold of the cutoff heuristic.
@@ -31,9 +40,7 @@ impl Mis1dConfig {
     /// # Errors
     /// Any invalid parameter (see [`Mis1dError`]).
     pub fn validate(&self) -> Result<(Mis1dProblem, [Estimator; 7]), Mis1dError> {
-        if self.samples == 0 {
-            return Err(Mis1dError::ZeroSamples);
-        }
+        self.source().check(self.samples)?;
         if !self.beta.is_finite() {
             return Err(Mis1dError::InvalidBeta(self.beta));
         }
@@ -43,11 +50,21 @@ impl Mis1dConfig {
         let problem = Mis1dProblem::new(self.sigma, self.a, self.b)?;
         Ok((problem, Estimator::all(self.beta, self.cutoff_alpha)))
     }
+
+    /// The sampler, replicas and seed of every estimator's samples.
+    #[must_use]
+    pub const fn source(&self) -> SampleSource {
+        SampleSource { sampler: self.sampler, replicas: self.replicas, seed: self.seed }
+    }
 }
 
 /// The laboratory's result: the exact value and one run per estimator.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Mis1dReport {
+    /// The sampler of every estimator.
+    pub sampler: Sampler,
+    /// Where each estimator's standard error comes from.
+    pub error_estimate: ErrorEstimate,
     /// I.
     pub exact: f64,
     /// ln I.
@@ -62,11 +79,18 @@ pub struct Mis1dReport {
 /// Any invalid parameter (see [`Mis1dError`]).
 pub fn run_lab(config: &Mis1dConfig) -> Result<Mis1dReport, Mis1dError> {
     let (problem, estimators) = config.validate()?;
+    let source = config.source();
     let runs = estimators
         .iter()
-        .map(|&estimator| problem.run(estimator, config.samples, config.seed))
+        .map(|&estimator| problem.run(estimator, config.samples, &source))
         .collect::<Result<Vec<_>, _>>()?;
-    Ok(Mis1dReport { exact: problem.exact(), log_exact: problem.log_exact(), estimators: runs })
+    Ok(Mis1dReport {
+        sampler: config.sampler,
+        error_estimate: source.error_estimate(),
+        exact: problem.exact(),
+        log_exact: problem.log_exact(),
+        estimators: runs,
+    })
 }
 
 #[cfg(test)]
@@ -88,19 +112,57 @@ mod tests {
         assert!(matches!(Mis1dProblem::new(1e-200, 1.0, 2.0), Err(E::TooFarOut(_))));
         assert!(matches!(Mis1dProblem::new(1.0, 0.0, 1e-300), Err(E::TooNarrow(_))));
         let valid = problem(NARROW_INTERVAL);
-        assert_eq!(valid.run(Estimator::SampleG, 0, SEED).err(), Some(E::ZeroSamples));
-        assert_eq!(valid.convergence(Estimator::SampleG, &[], SEED).err(), Some(E::ZeroSamples));
-        let config = Mis1dConfig { sigma: 1.0, a: 1.9, b: 2.0, samples: 10, seed: 1, beta: 2.0, cutoff_alpha: 0.1 };
+        let independent = SampleSource::independent(SEED);
+        assert_eq!(valid.run(Estimator::SampleG, 0, &independent).err(), Some(E::ZeroSamples));
+        assert_eq!(valid.convergence(Estimator::SampleG, &[], &independent).err(), Some(E::ZeroSamples));
+        let config = Mis1dConfig {
+            sigma: 1.0,
+            a: 1.9,
+            b: 2.0,
+            samples: 10,
+            seed: 1,
+            beta: 2.0,
+            cutoff_alpha: 0.1,
+            sampler: Sampler::Independent,
+            replicas: 4,
+        };
         assert!(config.validate().is_ok());
         assert_eq!(run_lab(&Mis1dConfig { samples: 0, ..config }).err(), Some(E::ZeroSamples));
         assert!(matches!(run_lab(&Mis1dConfig { beta: f32::NAN, ..config }), Err(E::InvalidBeta(_))));
         assert_eq!(run_lab(&Mis1dConfig { cutoff_alpha: 1.5, ..config }).err(), Some(E::InvalidCutoffAlpha(1.5)));
         assert!(E::TooFarOut(1e200).to_string().contains("1e150"));
+        // Replicas: at least one, and a divisor of the samples where they carry the error; the
+        // independent sampler takes none, so any count goes with it.
+        for sampler in [Sampler::Stratified, Sampler::Sobol] {
+            let correlated = Mis1dConfig { sampler, replicas: 4, ..config };
+            let error = run_lab(&correlated).expect_err("10 samples in 4 replicas");
+            assert_eq!(error, E::SamplesNotMultipleOfReplicas { samples: 10, replicas: 4, sampler: sampler.name() });
+            let message = error.to_string();
+            assert!(message.contains("samples 10") && message.contains("replicas 4"), "{message}");
+            assert!(run_lab(&Mis1dConfig { replicas: 5, ..correlated }).is_ok());
+            assert!(run_lab(&Mis1dConfig { replicas: 1, ..correlated }).is_ok(), "one replica: not estimated");
+            assert_eq!(run_lab(&Mis1dConfig { replicas: 0, ..correlated }).err(), Some(E::ZeroReplicas));
+            assert_eq!(
+                valid.convergence(Estimator::SampleG, &[10], &SampleSource { sampler, replicas: 0, seed: 1 }).err(),
+                Some(E::ZeroReplicas)
+            );
+        }
+        assert!(run_lab(&Mis1dConfig { replicas: 3, ..config }).is_ok());
     }
 
     #[test]
     fn report_lists_every_estimator_once_in_order() {
-        let config = Mis1dConfig { sigma: 1.0, a: 1.9, b: 2.0, samples: 100, seed: 1, beta: 2.0, cutoff_alpha: 0.1 };
+        let config = Mis1dConfig {
+            sigma: 1.0,
+            a: 1.9,
+            b: 2.0,
+            samples: 100,
+            seed: 1,
+            beta: 2.0,
+            cutoff_alpha: 0.1,
+            sampler: Sampler::Independent,
+            replicas: 4,
+        };
         let report = run_lab(&config).expect("valid config");
         let names: Vec<_> = report.estimators.iter().map(|run| run.name).collect();
         assert_eq!(names, ["f", "g", "mis-constant", "mis-balance", "mis-power", "mis-maximum", "mis-cutoff"]);

@@ -4,9 +4,14 @@
 //! sample of each combined with every MIS heuristic of the renderer (Veach 1997, section 9.2),
 //! each measured variance next to the exact one.
 //!
+//! Each estimator can draw its samples with any of the renderer's samplers (independent,
+//! stratified, Owen-scrambled Sobol), so stratification can be seen beside MIS; for the
+//! correlated samplers the error of the mean comes from independently randomised replicas.
+//!
 //! The pieces, one concept a file: the [`problem`] with its exact value (`exact_value`), the
-//! [`estimator`]s, their exact [`moments`] by [`quadrature`], a [`run`] of one estimator (Welford
-//! sums in `running_moments`), and the [`lab`] run of all seven; the [`error`] that a bad
+//! [`estimator`]s, their exact [`moments`] by [`quadrature`], the [`sample_source`] of their
+//! uniform numbers, a [`run`] of one estimator (Welford sums in `running_moments`, the
+//! [`replica_error`] of its mean), and the [`lab`] run of all seven; the [`error`] that a bad
 //! parameter gives, and the [`special`] functions of the normal distribution that all of it is
 //! computed with (the test statistics of `pathlab-testkit` use them too).
 
@@ -17,8 +22,10 @@ pub mod lab;
 pub mod moments;
 pub mod problem;
 pub mod quadrature;
+pub mod replica_error;
 pub mod run;
 mod running_moments;
+pub mod sample_source;
 pub mod special;
 
 #[cfg(test)]
@@ -29,4 +36,6 @@ pub use estimator::Estimator;
 pub use lab::{run_lab, Mis1dConfig, Mis1dReport};
 pub use moments::ExactMoments;
 pub use problem::Mis1dProblem;
+pub use replica_error::ReplicaError;
 pub use run::{checkpoints_up_to, ConvergencePoint, EstimatorRun};
+pub use sample_source::SampleSource;

@@ -203,7 +203,8 @@ mod tests {
         let quartic = (3e-8f64).powi(4) / 45.0;
         assert!(relative_error(relative, quartic) < 1e-8, "{relative:e} vs {quartic:e}");
         // And the samples see it too, because they are accumulated as r - 1.
-        let run = problem.run(Estimator::SampleG, 100_000, SEED).expect("samples > 0");
+        let run =
+            problem.run(Estimator::SampleG, 100_000, &crate::SampleSource::independent(SEED)).expect("samples > 0");
         assert!(relative_error(run.relative_variance, linear) < 0.02, "{:e}", run.relative_variance);
     }
 

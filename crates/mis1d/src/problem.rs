@@ -12,11 +12,10 @@
 //! ln f(x) - ln f(p) = -ŝ (2 p̂ + ŝ) / 2 holds without the cancellation of -x̂²/2 + p̂²/2, which is
 //! what keeps an interval of width 1e-12 |a| at a = 30σ accurate.
 
-use pathlab_render::sampler::SampleStream;
-
 use crate::error::Mis1dError;
 use crate::estimator::Estimator;
 use crate::exact_value::StandardisedInterval;
+use crate::sample_source::SampleNumbers;
 use crate::special::{inverse_normal_cdf, normal_tail};
 
 /// Largest |a| / σ or |b| / σ accepted: its square must stay finite.
@@ -171,21 +170,21 @@ impl Mis1dProblem {
 
     /// A draw from f: its offset ŝ when it lands in [a, b], `None` otherwise. Normal samples come
     /// from inverting one 53-bit uniform, so they reach at most 8.21σ from 0 (Φ⁻¹(2⁻⁵³)).
-    fn draw_f(&self, stream: &mut SampleStream) -> Option<f64> {
-        let x = self.sigma * inverse_normal_cdf(stream.next_f64());
+    fn draw_f(&self, numbers: &mut SampleNumbers) -> Option<f64> {
+        let x = self.sigma * inverse_normal_cdf(numbers.for_f());
         (self.a..=self.b).contains(&x).then(|| (x - self.reference) / self.sigma)
     }
 
     /// A draw from g as an offset ŝ.
-    fn draw_g(&self, stream: &mut SampleStream) -> f64 {
+    fn draw_g(&self, numbers: &mut SampleNumbers) -> f64 {
         let (low, high) = self.offset_range;
-        (low + (high - low) * stream.next_f64()).min(high)
+        (low + (high - low) * numbers.for_g()).min(high)
     }
 
     /// One sample of `estimator` in units of I, minus 1: F / I - 1. Accumulating the excess
     /// rather than F / I keeps full resolution when F / I - 1 is 1e-16 (g-sampling a narrow
     /// interval), where F / I itself would round to 1.
-    pub(crate) fn sample_excess(&self, estimator: Estimator, stream: &mut SampleStream) -> f64 {
+    pub(crate) fn sample_excess(&self, estimator: Estimator, numbers: &mut SampleNumbers) -> f64 {
         // The f strategy's contribution w_f g / I = w_f / D on a hit.
         let f_term = |offset: Option<f64>| match offset {
             Some(offset) => {
@@ -205,11 +204,11 @@ impl Mis1dProblem {
             weight_g * self.relative_density(offset).1 - (1.0 - weight_g)
         };
         match estimator {
-            Estimator::SampleF => f_term(self.draw_f(stream)) - 1.0,
-            Estimator::SampleG => self.relative_density(self.draw_g(stream)).1,
+            Estimator::SampleF => f_term(self.draw_f(numbers)) - 1.0,
+            Estimator::SampleG => self.relative_density(self.draw_g(numbers)).1,
             Estimator::Mis(_) => {
-                let first = f_term(self.draw_f(stream));
-                first + g_excess(self.draw_g(stream))
+                let first = f_term(self.draw_f(numbers));
+                first + g_excess(self.draw_g(numbers))
             }
         }
     }

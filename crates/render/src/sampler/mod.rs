@@ -66,6 +66,16 @@ impl Sampler {
         matches!(self, Self::Independent)
     }
 
+    /// Samples per replica that the sampler stratifies, where there is such a limit: a Sobol
+    /// replica's scrambled sequence has 2^16 points, past which its samples are independent.
+    #[must_use]
+    pub const fn stratified_samples_per_replica(self) -> Option<u64> {
+        match self {
+            Self::Sobol => Some(sobol::SEQUENCE_LENGTH),
+            Self::Independent | Self::Stratified => None,
+        }
+    }
+
     /// What the film's error of the mean comes from with `replicas` replicas per pixel.
     #[must_use]
     pub const fn error_estimate(self, replicas: u32) -> ErrorEstimate {
@@ -114,9 +124,11 @@ impl PixelSample {
     }
 
     /// The four numbers of group `group` of the layout in [`dimensions`]: its first two are
-    /// stratified as a pair, the other two each on its own.
+    /// stratified as a pair, the other two each on its own (public for users that lay out
+    /// their own dimensions, such as the 1D MIS laboratory).
     #[inline]
-    fn group(&self, group: u32) -> [f32; 4] {
+    #[must_use]
+    pub fn group(&self, group: u32) -> [f32; 4] {
         match &self.source {
             Source::Independent(point) => point.group(group),
             Source::Stratified(point) => point.group(group),
