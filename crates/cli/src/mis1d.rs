@@ -42,13 +42,14 @@ randomised replicas (sample i in replica i mod K; N must be a multiple of K): 's
 standard error of the mean from the spread of the K replica means, 'rmse' the distance of the \
 replica means from the exact I (sqrt(sum (m_k - I)^2) / K), both from K numbers, so rough for \
 small K; 'iid rmse' is sqrt(exact var / N), the error N independent samples have. With K = 1 \
-the error is not estimated.
+the error is not estimated. Where 'rmse' is far above 'std error', every replica missed a rare \
+outcome (a step in the integrand under Sobol points): 'rmse', which knows I, is the truer figure.
 
 Examples (the two cases of Zhao's CS295 lecture, Monte Carlo Path Tracing II):
   pathlab mis1d --sigma 1 --a 1.9 --b 2.0 --samples 100000
   pathlab mis1d --sigma 1 --a 1.9 --b 2.0 --samples 100000 --sampler sobol --replicas 16
   pathlab mis1d --sigma 0.05 --a -3 --b 3 --samples 100000 --sampler stratified --json
-  pathlab mis1d --sigma 1 --a 1.9 --b 2.0 --samples 1000000 --sweep-out docs --case narrow-interval")]
+  pathlab mis1d --sigma 1 --a 1.9 --b 2.0 --samples 1000000 --replicas 16 --sweep-out docs --case narrow-interval")]
 pub struct Mis1dArgs {
     /// Standard deviation of the normal density f = N(0, sigma); must be positive.
     #[arg(long, allow_negative_numbers = true)]
@@ -70,9 +71,9 @@ pub struct Mis1dArgs {
     /// replica) or Owen-scrambled Sobol points, the renderer's samplers [default: independent].
     #[arg(long, value_enum)]
     sampler: Option<Sampler>,
-    /// Independently randomised replicas for stratified and Sobol samples: the error of the
-    /// mean is estimated from their spread; 1 leaves it unestimated. --samples must be a
-    /// multiple of it [default: 4].
+    /// Independently randomised replicas for stratified and Sobol samples (in the run and in
+    /// the sweep): the error of the mean is estimated from their spread; 1 leaves it
+    /// unestimated. --samples must be a multiple of it [default: 4].
     #[arg(long)]
     replicas: Option<u32>,
     /// Exponent of the power heuristic.
@@ -109,21 +110,26 @@ impl Mis1dArgs {
         }
     }
 
-    /// What the user should know before the numbers: replicas that do not apply, and Sobol
-    /// replicas longer than the sequence.
+    /// What the user should know before the numbers: replicas that nothing uses, and Sobol
+    /// replicas longer than the sequence (in the run, or in the sweep, which runs every
+    /// sampler with these replicas).
     fn notes(&self, config: &Mis1dConfig) -> Vec<String> {
+        let sweeps = self.sweep_out.is_some();
         let mut notes = Vec::new();
-        if let (Some(replicas), true) = (self.replicas, config.sampler.samples_are_independent()) {
+        if let (Some(replicas), true, false) = (self.replicas, config.sampler.samples_are_independent(), sweeps) {
             notes.push(format!(
                 "note: replicas={replicas} does not apply to sampler=independent: independent samples measure their own error"
             ));
         }
         let per_replica = config.samples / u64::from(config.replicas.max(1));
-        if let Some(length) = config.sampler.stratified_samples_per_replica().filter(|&length| per_replica > length) {
-            notes.push(format!(
-                "warning: {per_replica} samples per replica exceed the {length} points of a scrambled Sobol sequence; \
-                 the samples past them are independent (unbiased, no longer stratified): use more replicas"
-            ));
+        for sampler in Sampler::ALL.into_iter().filter(|&sampler| sweeps || sampler == config.sampler) {
+            if let Some(length) = sampler.stratified_samples_per_replica().filter(|&length| per_replica > length) {
+                notes.push(format!(
+                    "warning: sampler={}: {per_replica} samples per replica exceed the {length} points of a scrambled \
+                     sequence; the samples past them are independent (unbiased, no longer stratified): use more replicas",
+                    sampler.name()
+                ));
+            }
         }
         notes
     }
@@ -251,11 +257,14 @@ fn report_table(config: &Mis1dConfig, report: &Mis1dReport) -> String {
                 "one replica: the error of the mean is not estimated".to_string()
             }
         };
+        let replicas = match config.replicas {
+            1 => "1 replica".to_string(),
+            replicas => format!("{replicas} replicas"),
+        };
         let _ = writeln!(
             text,
-            "sampler {}, {} replicas of {per_replica} samples: {source}; 'iid rmse' = sqrt(exact var / N), the error of N independent samples",
+            "sampler {}, {replicas} of {per_replica} samples: {source}; 'iid rmse' = sqrt(exact var / N), the error of N independent samples",
             report.sampler.name(),
-            config.replicas,
         );
     }
     let _ = writeln!(text, "exact I = {:.16e}  (ln I = {:.15})\n", report.exact, report.log_exact);
@@ -564,6 +573,12 @@ mod tests {
         let (args, config) = line("independent", "8");
         assert_eq!(args.notes(&config).len(), 1);
         assert!(args.notes(&config)[0].contains("does not apply to sampler=independent"));
+        let base = ["--sigma", "1", "--a", "0", "--b", "1", "--samples", "1000000", "--replicas", "4"];
+        let without = parse(&base).expect("valid arguments");
+        let with = parse(&[&base[..], &["--sweep-out", "x"]].concat()).expect("valid arguments");
+        assert_eq!(without.notes(&without.config()).len(), 1, "replicas unused without a sweep");
+        let notes = with.notes(&with.config());
+        assert!(notes.len() == 1 && notes[0].contains("sampler=sobol: 250000 samples per replica"), "{notes:?}");
         let args = parse(&["--sigma", "1", "--a", "0", "--b", "1", "--samples", "262148", "--sampler", "sobol"])
             .expect("valid arguments");
         let notes = args.notes(&args.config());
@@ -612,7 +627,7 @@ mod tests {
         let replica_cells = |line: &str| line.split(',').nth(7).map(str::to_string).unwrap_or_default();
         for line in csv_text.lines().skip(1) {
             let samples: u64 = line.split(',').nth(2).and_then(|cell| cell.parse().ok()).expect("a count");
-            let expected = !line.starts_with("independent") && samples % 4 == 0;
+            let expected = !line.starts_with("independent") && samples.is_multiple_of(4);
             assert_eq!(!replica_cells(line).is_empty(), expected, "{line}");
         }
         let svg = svg.expect("the plot is drawn (its font is Debian's fonts-dejavu-core)");

@@ -45,7 +45,7 @@ pub enum Mis1dError {
     ZeroReplicas,
     /// The replicas of a stratified or Sobol run must be of equal size.
     #[error(
-        "samples {samples} is not a multiple of replicas {replicas}: sampler={sampler} estimates the error from equal replicas, each taking every {replicas}th sample"
+        "samples {samples} is not a multiple of replicas {replicas}: sampler={sampler} estimates the error from equal replicas (sample i in replica i mod {replicas})"
     )]
     SamplesNotMultipleOfReplicas {
         /// Samples per estimator.

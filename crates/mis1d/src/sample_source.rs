@@ -79,7 +79,7 @@ impl SampleSource {
         }
         self.check_replicas()?;
         match self.error_estimate() {
-            ErrorEstimate::Replicas(replicas) if samples % u64::from(replicas) != 0 => {
+            ErrorEstimate::Replicas(replicas) if !samples.is_multiple_of(u64::from(replicas)) => {
                 Err(Mis1dError::SamplesNotMultipleOfReplicas { samples, replicas, sampler: self.sampler.name() })
             }
             _ => Ok(()),
