@@ -170,13 +170,13 @@ impl Mis1dProblem {
 
     /// A draw from f: its offset ŝ when it lands in [a, b], `None` otherwise. Normal samples come
     /// from inverting one 53-bit uniform, so they reach at most 8.21σ from 0 (Φ⁻¹(2⁻⁵³)).
-    fn draw_f(&self, numbers: &mut SampleNumbers) -> Option<f64> {
+    fn draw_f(&self, numbers: &mut impl SampleNumbers) -> Option<f64> {
         let x = self.sigma * inverse_normal_cdf(numbers.for_f());
         (self.a..=self.b).contains(&x).then(|| (x - self.reference) / self.sigma)
     }
 
     /// A draw from g as an offset ŝ.
-    fn draw_g(&self, numbers: &mut SampleNumbers) -> f64 {
+    fn draw_g(&self, numbers: &mut impl SampleNumbers) -> f64 {
         let (low, high) = self.offset_range;
         (low + (high - low) * numbers.for_g()).min(high)
     }
@@ -184,7 +184,7 @@ impl Mis1dProblem {
     /// One sample of `estimator` in units of I, minus 1: F / I - 1. Accumulating the excess
     /// rather than F / I keeps full resolution when F / I - 1 is 1e-16 (g-sampling a narrow
     /// interval), where F / I itself would round to 1.
-    pub(crate) fn sample_excess(&self, estimator: Estimator, numbers: &mut SampleNumbers) -> f64 {
+    pub(crate) fn sample_excess(&self, estimator: Estimator, numbers: &mut impl SampleNumbers) -> f64 {
         // The f strategy's contribution w_f g / I = w_f / D on a hit.
         let f_term = |offset: Option<f64>| match offset {
             Some(offset) => {

@@ -5,9 +5,11 @@
 //! i)`), so every figure except the timings is a function of the parameters, the sampler, its
 //! replicas and the seed.
 
+use std::ops::Range;
 use std::time::Instant;
 
 use pathlab_render::film::ErrorEstimate;
+use pathlab_render::sampler::{SampleStream, Sampler};
 
 use crate::error::Mis1dError;
 use crate::estimator::Estimator;
@@ -144,13 +146,10 @@ impl Mis1dProblem {
         exact_moments: &ExactMoments,
     ) -> Result<EstimatorRun, Mis1dError> {
         source.check(samples)?;
-        let index = estimator.stream_index();
         warm_up(self, estimator, source);
         let start = Instant::now();
         let mut sums = RunSums::new(source);
-        for sample in 0..samples {
-            sums.push(sample, self.sample_excess(estimator, &mut source.numbers(index, sample)));
-        }
+        self.accumulate(estimator, source, 0..samples, &mut sums);
         let seconds = start.elapsed().as_secs_f64();
         let exact = self.exact();
         let relative_variance = sums.moments.variance();
@@ -190,15 +189,12 @@ impl Mis1dProblem {
         source.check_replicas()?;
         let exact = self.exact();
         let exact_relative_variance = self.exact_moments(estimator).relative_variance;
-        let index = estimator.stream_index();
         let mut sums = RunSums::new(source);
         let mut points = Vec::with_capacity(checkpoints.len());
         warm_up(self, estimator, source);
         let start = Instant::now();
         for &checkpoint in checkpoints {
-            for sample in sums.moments.count..checkpoint {
-                sums.push(sample, self.sample_excess(estimator, &mut source.numbers(index, sample)));
-            }
+            self.accumulate(estimator, source, sums.moments.count..checkpoint, &mut sums);
             let seconds = start.elapsed().as_secs_f64();
             let samples = sums.moments.count as f64;
             points.push(ConvergencePoint {
@@ -215,11 +211,35 @@ impl Mis1dProblem {
     }
 }
 
-/// Draws and discards one sample so that one-time set-up (the error function's Taylor centres,
+impl Mis1dProblem {
+    /// Adds samples `samples` of `estimator` to `sums`. The sampler is matched once for the
+    /// whole range, not once a sample: a g-sample takes about 15 ns, and the timings are part
+    /// of the report.
+    fn accumulate(&self, estimator: Estimator, source: &SampleSource, samples: Range<u64>, sums: &mut RunSums) {
+        let index = estimator.stream_index();
+        match source.sampler {
+            Sampler::Independent => {
+                for sample in samples {
+                    let mut stream = SampleStream::new(source.seed, index, sample);
+                    sums.push(sample, self.sample_excess(estimator, &mut stream));
+                }
+            }
+            Sampler::Stratified | Sampler::Sobol => {
+                for sample in samples {
+                    let mut numbers = source.correlated_numbers(index, sample);
+                    sums.push(sample, self.sample_excess(estimator, &mut numbers));
+                }
+            }
+        }
+    }
+}
+
+/// Draws and discards a sample so that one-time set-up (the error function's Taylor centres,
 /// cold caches) is not charged to the timed samples.
 fn warm_up(problem: &Mis1dProblem, estimator: Estimator, source: &SampleSource) {
-    let mut numbers = source.numbers(estimator.stream_index(), u64::MAX);
-    std::hint::black_box(problem.sample_excess(estimator, &mut numbers));
+    let mut sums = RunSums::new(source);
+    problem.accumulate(estimator, source, u64::MAX - 1..u64::MAX, &mut sums);
+    std::hint::black_box(sums.moments.mean);
 }
 
 /// Sample counts 10, 30, 100, 300, ... below `max`, then `max` itself.

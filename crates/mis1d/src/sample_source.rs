@@ -92,55 +92,60 @@ impl SampleSource {
         self.sampler.error_estimate(self.replicas)
     }
 
-    /// The numbers of sample `sample` of `estimator_index`.
+    /// The renderer's numbers of sample `sample` of `estimator_index` under a stratified or
+    /// Sobol sampler (the independent sampler's are `SampleStream::new(seed, k, i)` itself).
     #[inline]
-    pub(crate) fn numbers(&self, estimator_index: u64, sample: u64) -> SampleNumbers {
-        match self.sampler {
-            Sampler::Independent => SampleNumbers::Independent(SampleStream::new(self.seed, estimator_index, sample)),
-            Sampler::Stratified | Sampler::Sobol => {
-                let point = PixelSample::new(self.sampler, self.replicas, self.seed, estimator_index, sample);
-                let key = mix64(
-                    mix64(self.seed ^ 0x6A09_E667_F3BC_C909)
-                        ^ estimator_index.wrapping_mul(0xD1B5_4A32_D192_ED03)
-                        ^ mix64(sample.wrapping_add(0x8CB9_2BA7_2F3D_8DD7)),
-                );
-                SampleNumbers::Correlated { numbers: point.group(GROUP), key }
-            }
-        }
+    pub(crate) fn correlated_numbers(&self, estimator_index: u64, sample: u64) -> CorrelatedNumbers {
+        let point = PixelSample::new(self.sampler, self.replicas, self.seed, estimator_index, sample);
+        let key = mix64(
+            mix64(self.seed ^ 0x6A09_E667_F3BC_C909)
+                ^ estimator_index.wrapping_mul(0xD1B5_4A32_D192_ED03)
+                ^ mix64(sample.wrapping_add(0x8CB9_2BA7_2F3D_8DD7)),
+        );
+        CorrelatedNumbers { numbers: point.group(GROUP), key }
     }
 }
 
 /// The two uniform numbers of one laboratory sample, each in [0, 1) with 53 bits.
-#[derive(Clone, Copy, Debug)]
-pub(crate) enum SampleNumbers {
-    /// Independent numbers, drawn in turn: the first draw of a sample takes dimension 0.
-    Independent(SampleStream),
-    /// The renderer's numbers of group 0, with the key of the bits drawn below theirs.
-    Correlated {
-        /// The renderer's four numbers.
-        numbers: [f32; 4],
-        /// Keys the independent low bits.
-        key: u64,
-    },
+pub(crate) trait SampleNumbers {
+    /// The number that places the draw from f.
+    fn for_f(&mut self) -> f64;
+    /// The number that places the draw from g.
+    fn for_g(&mut self) -> f64;
 }
 
-impl SampleNumbers {
-    /// The number that places the draw from f.
+/// Independent numbers, drawn in turn: the first draw of a sample takes dimension 0.
+impl SampleNumbers for SampleStream {
     #[inline]
-    pub(crate) fn for_f(&mut self) -> f64 {
-        match self {
-            Self::Independent(stream) => stream.next_f64(),
-            Self::Correlated { numbers, key } => refine(numbers[DIMENSION_F], *key, DIMENSION_F as u64),
-        }
+    fn for_f(&mut self) -> f64 {
+        self.next_f64()
     }
 
-    /// The number that places the draw from g.
     #[inline]
-    pub(crate) fn for_g(&mut self) -> f64 {
-        match self {
-            Self::Independent(stream) => stream.next_f64(),
-            Self::Correlated { numbers, key } => refine(numbers[DIMENSION_G], *key, DIMENSION_G as u64),
-        }
+    fn for_g(&mut self) -> f64 {
+        self.next_f64()
+    }
+}
+
+/// The renderer's numbers of group 0 of a stratified or Sobol sample, with the key of the bits
+/// drawn below theirs.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct CorrelatedNumbers {
+    /// The renderer's four numbers.
+    numbers: [f32; 4],
+    /// Keys the independent low bits.
+    key: u64,
+}
+
+impl SampleNumbers for CorrelatedNumbers {
+    #[inline]
+    fn for_f(&mut self) -> f64 {
+        refine(self.numbers[DIMENSION_F], self.key, DIMENSION_F as u64)
+    }
+
+    #[inline]
+    fn for_g(&mut self) -> f64 {
+        refine(self.numbers[DIMENSION_G], self.key, DIMENSION_G as u64)
     }
 }
 
@@ -175,9 +180,18 @@ mod tests {
         }
         assert!(off_grid >= 5 * 63);
         // Independent samples are the renderer's 53-bit stream, unchanged.
-        let mut numbers = SampleSource::independent(7).numbers(3, 11);
+        let mut numbers = SampleStream::new(7, 3, 11);
         let mut stream = SampleStream::new(7, 3, 11);
         assert_eq!(numbers.for_f().to_bits(), stream.next_f64().to_bits());
         assert_eq!(numbers.for_g().to_bits(), stream.next_f64().to_bits());
+        // The correlated samplers keep the renderer's cell.
+        for sampler in [Sampler::Stratified, Sampler::Sobol] {
+            let source = SampleSource { sampler, replicas: 4, seed: 7 };
+            let renderer = PixelSample::new(sampler, 4, 7, 3, 11).group(GROUP);
+            let mut numbers = source.correlated_numbers(3, 11);
+            let cell = |value: f32| (f64::from(value) * 8_388_608.0).floor();
+            assert_eq!((numbers.for_f() * 8_388_608.0).floor(), cell(renderer[DIMENSION_F]));
+            assert_eq!((numbers.for_g() * 8_388_608.0).floor(), cell(renderer[DIMENSION_G]));
+        }
     }
 }

@@ -1,8 +1,9 @@
 //! The problems, seed and helpers that the unit tests of every module share.
 
+use pathlab_render::sampler::SampleStream;
+
 use crate::estimator::Estimator;
 use crate::problem::Mis1dProblem;
-use crate::sample_source::SampleSource;
 
 /// The two cases of the 1D example of Zhao's CS295 lecture (see the crate documentation): a narrow interval in
 /// a wide normal, and a narrow normal in a wide interval.
@@ -24,8 +25,8 @@ pub(crate) fn relative_error(computed: f64, reference: f64) -> f64 {
 pub(crate) fn excesses(problem: &Mis1dProblem, estimator: Estimator, count: u64) -> Vec<f64> {
     (0..count)
         .map(|sample| {
-            let mut numbers = SampleSource::independent(SEED).numbers(estimator.stream_index(), sample);
-            problem.sample_excess(estimator, &mut numbers)
+            let mut stream = SampleStream::new(SEED, estimator.stream_index(), sample);
+            problem.sample_excess(estimator, &mut stream)
         })
         .collect()
 }
