@@ -14,13 +14,14 @@
 //! Precision: the renderer's numbers are f32, and Sobol points carry 23 bits. That is not
 //! enough here. Their mean is 2^-24 below 1/2, which biases g-sampling [1.9, 2.0] by about
 //! 1.2e-8 of I, while the Sobol error of the mean of 2^16 points is about 3e-9 of I; and the
-//! normal quantile of a 23-bit number reaches no further than 5.2σ (Φ⁻¹(2⁻²³)). So the laboratory keeps the top 23 bits of
-//! the renderer's number (the cell of width 2^-23 it lies in) and draws the 30 bits below them
-//! independently, from a hash of (seed, estimator, sample, dimension): a nested uniform (Owen)
-//! scramble randomises exactly those digits independently and uniformly, so for Sobol points
-//! this is the same scramble carried to 53 bits, and for stratified samples it is a finer
-//! jitter in the same stratum. Independent samples keep `SampleStream::next_f64`, 53 bits, as
-//! before.
+//! normal quantile of a 23-bit number reaches no further than 5.2σ (Φ⁻¹(2⁻²³)). So the
+//! laboratory keeps the top 23 bits of the renderer's number (the cell of width 2^-23 it lies
+//! in, which keeps its stratum) and draws the 30 bits below them independently, from a hash of
+//! (seed, estimator, sample, dimension). A nested uniform (Owen) scramble randomises exactly
+//! those digits independently and uniformly, so a Sobol point becomes the same scrambled point
+//! carried to 53 bits; a stratified sample gets a finer jitter in its stratum (its f32 jitter
+//! is rounded, which can move it by one cell of 2^-23 from where exact arithmetic would put
+//! it). Independent samples are `SampleStream::next_f64`, 53 bits.
 
 use pathlab_render::film::ErrorEstimate;
 use pathlab_render::sampler::{mix64, PixelSample, SampleStream, Sampler};
