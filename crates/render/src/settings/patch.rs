@@ -164,7 +164,7 @@ impl SettingsPatch {
         {
             if spp % replicas != 0 {
                 return Err(Error::Setting(format!(
-                    "spp {spp} is not a multiple of replicas {replicas}: sampler={} estimates the error from equal replicas, each taking every {replicas}th sample",
+                    "spp {spp} is not a multiple of replicas {replicas}: sampler={} estimates the error from equal replicas, sample s going to replica s mod {replicas}",
                     settings.sampler.name()
                 )));
             }
