@@ -9,14 +9,14 @@
 use std::cell::RefCell;
 use std::time::Duration;
 
-use glam::{Vec3, Vec3A};
+use glam::Vec3;
 use obvhs::cwbvh::builder::build_cwbvh_from_tris;
-use obvhs::cwbvh::{CwBvh, Traversal};
+use obvhs::cwbvh::CwBvh;
 use obvhs::ray::Ray;
 use obvhs::triangle::Triangle;
 pub use obvhs::BvhBuildParams;
 
-use crate::bvh_traversal;
+use crate::bvh_traversal::{self, PendingChild};
 use crate::triangle::{ShearedRay, TriangleHit, TriangleVertices};
 
 /// A BVH plus the triangles it indexes, stored in BVH leaf order for locality.
@@ -72,9 +72,8 @@ impl Bvh {
         let direction = without_negative_zeros(direction);
         let sheared = ShearedRay::new(origin, direction);
         let ray = Ray::new(origin.into(), direction.into(), 0.0, t_max);
-        let closest = with_traversal(ray.direction, |state| {
-            bvh_traversal::closest_hit(&self.cwbvh, &self.ordered_triangles, state, &ray, &sheared)
-        });
+        let closest =
+            with_stack(|stack| bvh_traversal::closest_hit(&self.cwbvh, &self.ordered_triangles, stack, &ray, &sheared));
         closest.map(|(slot, hit)| BvhHit { triangle: self.triangle_ids[slot], hit })
     }
 
@@ -85,9 +84,7 @@ impl Bvh {
         let direction = without_negative_zeros(direction);
         let sheared = ShearedRay::new(origin, direction);
         let ray = Ray::new(origin.into(), direction.into(), 0.0, t_max);
-        with_traversal(ray.direction, |state| {
-            bvh_traversal::occluded(&self.cwbvh, &self.ordered_triangles, state, &ray, &sheared)
-        })
+        with_stack(|stack| bvh_traversal::occluded(&self.cwbvh, &self.ordered_triangles, stack, &ray, &sheared))
     }
 
     /// True when `other` has the same tree and the same leaf order: two builds of one mesh must be
@@ -117,16 +114,14 @@ fn without_negative_zeros(direction: Vec3) -> Vec3 {
 }
 
 thread_local! {
-    /// One traversal state per thread, reused by every query: obvhs's `new_traversal` fills its
-    /// 32-entry stack with zeros each time, a `memset` that cost 6 % of a Cornell-box render.
-    static TRAVERSAL: RefCell<Traversal> = RefCell::new(Traversal::default());
+    /// One traversal stack per thread, reused by every query, so that tracing allocates nothing
+    /// once it has grown to the tree's needs (a node adds at most seven entries net, so 512 cover
+    /// 73 levels; it grows past that rather than overflow).
+    static STACK: RefCell<Vec<PendingChild>> = RefCell::new(Vec::with_capacity(512));
 }
 
-/// Runs `query` with this thread's traversal state, reset for a ray along `direction` (queries never nest).
+/// Runs `query` with this thread's traversal stack (queries never nest).
 #[inline]
-fn with_traversal<R>(direction: Vec3A, query: impl FnOnce(&mut Traversal) -> R) -> R {
-    TRAVERSAL.with_borrow_mut(|state| {
-        state.reinit(direction);
-        query(state)
-    })
+fn with_stack<R>(query: impl FnOnce(&mut Vec<PendingChild>) -> R) -> R {
+    STACK.with_borrow_mut(query)
 }

@@ -1,30 +1,35 @@
 //! Closest-hit and occlusion traversal of obvhs's compressed wide BVH (Ylitie, Karras and Laine
-//! 2017) with pathlab's own node test, compiled for the CPU it runs on.
+//! 2017): obvhs builds the tree and defines the node layout; the traversal and the node test are
+//! pathlab's own, compiled for the CPU it runs on.
 //!
-//! obvhs's `traverse!` macro walks the tree and takes the node test as an expression; this file
-//! supplies that test instead of obvhs's `CwBvhNode::intersect_ray`, for three reasons found in
-//! its source (`cwbvh/simd.rs`, `cwbvh/node.rs`):
-//! - it clips every child's interval at a fixed distance of 1e-4, so hits closer than that are
-//!   lost whatever the scene's size; here the ray's own interval (0, t_max) is used;
+//! obvhs's own traversal (`traverse!` with `CwBvhNode::intersect_ray`, read in its source,
+//! `cwbvh/simd.rs`, `cwbvh/node.rs`, `cwbvh/traverse_macro.rs`) is not used, for these reasons:
+//! - its node test clips every child's interval at a fixed distance of 1e-4, so hits closer than
+//!   that are lost whatever the scene's size; here the ray's own interval (0, t_max) is used;
 //! - its slab distances are not widened for rounding, so a ray through the edge or corner of a
 //!   child box can miss the box of the triangle it hits there (`tests/bvh_brute_force.rs` aims
 //!   rays at such corners); here near and far distances are moved apart by a bound on their
 //!   rounding error, in the spirit of pbrt-v4's conservative slab test (section 6.8.2 of the 4th
 //!   edition), whose relative form assumes exact planes;
-//! - it is written for SSE2 four lanes at a time, building floats from bytes one at a time.
+//! - its node test is written for SSE2, four lanes at a time, building floats from bytes one at
+//!   a time;
+//! - it orders children by the ray's octant and tests every pending node again, however far;
+//!   here children are visited nearest entry first and a pending child beyond the closest hit
+//!   is dropped unread;
+//! - its stack holds 32 entries and overwrites the last when full; here it grows.
 //!
-//! The test below is plain Rust over the eight children, laid out so that the compiler turns it
+//! The node test is plain Rust over the eight children, laid out so that the compiler turns it
 //! into eight-lane vector code (bytes widened and converted in one step each, compares collected
 //! into a mask). `multiversion` compiles each traversal for x86-64-v4 (AVX-512), x86-64-v3 (AVX2,
 //! FMA) and the baseline, and picks the best the CPU has at run time, so one binary runs on every
 //! x86-64 and on other architectures (where only the baseline is built). Every version visits a
-//! superset of the boxes a ray truly meets and then runs the same watertight triangle test, so
-//! every version returns the same hit.
+//! superset of the boxes a ray truly meets and then runs the same watertight triangle test in the
+//! same order, so every version returns the same hit.
 
-use glam::{UVec2, Vec3A};
+use glam::Vec3A;
 use multiversion::multiversion;
 use obvhs::cwbvh::node::CwBvhNode;
-use obvhs::cwbvh::{CwBvh, Traversal};
+use obvhs::cwbvh::CwBvh;
 use obvhs::ray::Ray;
 
 use crate::triangle::{ShearedRay, TriangleHit, TriangleVertices};
@@ -35,8 +40,24 @@ use crate::triangle::{ShearedRay, TriangleHit, TriangleVertices};
 /// and one more covers the slack's computation.
 const SLAB_GAMMA: f32 = 8.0 * (f32::EPSILON * 0.5) / (1.0 - 8.0 * (f32::EPSILON * 0.5));
 
+/// One pending child on the traversal stack: where the ray enters its box, and what it is.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct PendingChild {
+    /// The ray's entry distance into the child's box (0 when it starts inside).
+    t_entry: f32,
+    /// An inner node's index in `CwBvh::nodes`, or a leaf's first slot in BVH order.
+    index: u32,
+    /// The leaf's number of triangles (1 to 3), or 0 for an inner node.
+    triangles: u32,
+}
+
 /// The closest hit of `ray` in (0, `ray.tmax`) among `triangles` (in BVH slot order), as the slot
-/// and the hit. `state` must have been reset for the ray's direction.
+/// and the hit. `stack` is scratch space, cleared here.
+///
+/// Children are visited nearest entry first (their entry distances sorted per node, as Embree
+/// does) and a pending child whose entry lies beyond the closest hit found so far is dropped
+/// without loading it: obvhs's `traverse!` orders children by the ray's octant only and tests
+/// every pending node again.
 // The x86-64-v4 and -v3 levels spelled as features (the CPU names also enable `lahfsahf`,
 // which stable Rust does not accept).
 #[multiversion(targets(
@@ -46,28 +67,41 @@ const SLAB_GAMMA: f32 = 8.0 * (f32::EPSILON * 0.5) / (1.0 - 8.0 * (f32::EPSILON 
 pub(crate) fn closest_hit(
     cwbvh: &CwBvh,
     triangles: &[TriangleVertices],
-    state: &mut Traversal,
+    stack: &mut Vec<PendingChild>,
     ray: &Ray,
     sheared: &ShearedRay,
 ) -> Option<(usize, TriangleHit)> {
-    let mut t_max = ray.tmax;
     let negative = negative_axes(ray);
+    let mut t_max = ray.tmax;
     let mut closest = None;
-    let mut node;
-    obvhs::traverse!(cwbvh, node, *state, child_hit_mask(node, ray, negative, t_max, state.oct_inv4), {
-        let slot = state.primitive_id as usize;
-        if let Some(hit) = triangles[slot].intersect(sheared, t_max) {
-            t_max = hit.t;
-            closest = Some((slot, hit));
+    stack.clear();
+    stack.push(PendingChild { t_entry: 0.0, index: 0, triangles: 0 });
+    while let Some(pending) = stack.pop() {
+        if pending.t_entry > t_max {
+            continue;
         }
-    });
+        if pending.triangles > 0 {
+            let first = pending.index as usize;
+            for (slot, triangle) in triangles[first..first + pending.triangles as usize].iter().enumerate() {
+                if let Some(hit) = triangle.intersect(sheared, t_max) {
+                    t_max = hit.t;
+                    closest = Some((first + slot, hit));
+                }
+            }
+            continue;
+        }
+        let node = &cwbvh.nodes[pending.index as usize];
+        let (hit_lanes, t_entry) = child_hits(node, ray, negative, t_max);
+        push_nearest_last(stack, node, hit_lanes, &t_entry);
+    }
     closest
 }
 
 /// True when any of `triangles` is hit in (0, `ray.tmax`); traversal stops at the first hit.
-/// `state` must have been reset for the ray's direction.
-// The x86-64-v4 and -v3 levels spelled as features (the CPU names also enable `lahfsahf`,
-// which stable Rust does not accept).
+/// `stack` is scratch space, cleared here. A node's leaf triangles are tested as soon as the node
+/// is, before any inner child: a large occluder near the root (a wall) then ends the query
+/// early, where visiting leaves in entry order along with inner nodes cost four times the
+/// instructions on camera rays through a 100k-triangle mesh.
 #[multiversion(targets(
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2"
@@ -75,20 +109,66 @@ pub(crate) fn closest_hit(
 pub(crate) fn occluded(
     cwbvh: &CwBvh,
     triangles: &[TriangleVertices],
-    state: &mut Traversal,
+    stack: &mut Vec<PendingChild>,
     ray: &Ray,
     sheared: &ShearedRay,
 ) -> bool {
     let negative = negative_axes(ray);
-    let mut node;
-    // The macro's primitive block sits in an inner loop: leave the whole traversal.
-    'traversal: {
-        obvhs::traverse!(cwbvh, node, *state, child_hit_mask(node, ray, negative, ray.tmax, state.oct_inv4), {
-            if triangles[state.primitive_id as usize].intersect(sheared, ray.tmax).is_some() {
-                break 'traversal true;
-            }
+    stack.clear();
+    stack.push(PendingChild { t_entry: 0.0, index: 0, triangles: 0 });
+    while let Some(pending) = stack.pop() {
+        let node = &cwbvh.nodes[pending.index as usize];
+        let (hit_lanes, t_entry) = child_hits(node, ray, negative, ray.tmax);
+        let mut blocked = false;
+        for_each_lane(hit_lanes & !u32::from(node.imask), |lane| {
+            let (first, count) = node.child_primitives(lane);
+            let slots = first as usize..(first + count) as usize;
+            blocked =
+                blocked || triangles[slots].iter().any(|triangle| triangle.intersect(sheared, ray.tmax).is_some());
         });
-        false
+        if blocked {
+            return true;
+        }
+        push_nearest_last(stack, node, hit_lanes & u32::from(node.imask), &t_entry);
+    }
+    false
+}
+
+/// Pushes the children of `node` in `hit_lanes`, farthest entry first, so that the nearest is
+/// popped next (an insertion sort: at most eight).
+#[inline(always)]
+fn push_nearest_last(stack: &mut Vec<PendingChild>, node: &CwBvhNode, hit_lanes: u32, t_entry: &[f32; 8]) {
+    let first_new = stack.len();
+    for_each_lane(hit_lanes, |lane| {
+        let child = pending_child(node, lane, t_entry[lane]);
+        let mut position = stack.len();
+        stack.push(child);
+        while position > first_new && stack[position - 1].t_entry < child.t_entry {
+            stack[position] = stack[position - 1];
+            position -= 1;
+        }
+        stack[position] = child;
+    });
+}
+
+/// Calls `visit` with the index of every set bit of `lanes`, lowest first.
+#[inline(always)]
+fn for_each_lane(lanes: u32, mut visit: impl FnMut(usize)) {
+    let mut remaining = lanes;
+    while remaining != 0 {
+        visit(remaining.trailing_zeros() as usize);
+        remaining &= remaining - 1;
+    }
+}
+
+/// Child slot `lane` of `node` as a stack entry (obvhs's own decoding of `child_meta`).
+#[inline(always)]
+fn pending_child(node: &CwBvhNode, lane: usize, t_entry: f32) -> PendingChild {
+    if node.imask & (1 << lane) != 0 {
+        PendingChild { t_entry, index: node.child_node_index(lane), triangles: 0 }
+    } else {
+        let (first, count) = node.child_primitives(lane);
+        PendingChild { t_entry, index: first, triangles: count }
     }
 }
 
@@ -98,11 +178,10 @@ fn negative_axes(ray: &Ray) -> [bool; 3] {
     [ray.direction.x < 0.0, ray.direction.y < 0.0, ray.direction.z < 0.0]
 }
 
-/// The node's hit mask in the encoding `traverse!` expects: for each child box the ray meets in
-/// (0, `t_max`), an inner child sets its bit in the high byte (in the ray octant's order) and a
-/// leaf sets its triangles' bits in the low 24.
+/// Which children of `node` the ray meets in (0, `t_max`), as a mask of child slots, and where it
+/// enters each child's box.
 #[inline(always)]
-fn child_hit_mask(node: &CwBvhNode, ray: &Ray, negative: [bool; 3], t_max: f32, oct_inv4: u32) -> u32 {
+fn child_hits(node: &CwBvhNode, ray: &Ray, negative: [bool; 3], t_max: f32) -> (u32, [f32; 8]) {
     // Child bounds are bytes on a grid of origin p and power-of-two spacing: the ray is moved to
     // the grid once, so each slab distance is one multiply-add per byte.
     let scale = node.compute_extent() * ray.inv_direction;
@@ -122,6 +201,7 @@ fn child_hit_mask(node: &CwBvhNode, ray: &Ray, negative: [bool; 3], t_max: f32, 
     // One loop over the eight children with every operand a plain array element, which the
     // compiler turns into eight-lane code (`[u8; 8]::map` per axis was not vectorised).
     let mut hit_lanes = 0u32;
+    let mut entries = [0.0; 8];
     for lane in 0..8 {
         let slab = |byte: u8, scale: f32, offset: f32| f32::from(byte) * scale + offset;
         let t_near = larger(
@@ -132,9 +212,14 @@ fn child_hit_mask(node: &CwBvhNode, ray: &Ray, negative: [bool; 3], t_max: f32, 
             smaller(slab(far_x[lane], scale.x, offset_far.x), slab(far_y[lane], scale.y, offset_far.y)),
             smaller(slab(far_z[lane], scale.z, offset_far.z), t_max),
         );
+        entries[lane] = t_near;
         hit_lanes |= u32::from(t_near <= t_far) << lane;
     }
-    spread_hits(node, hit_lanes, oct_inv4)
+    // Empty slots (meta 0) have no box worth the name.
+    let occupied = u64::from_le_bytes(node.child_meta);
+    let occupied_lanes =
+        (0..8).fold(0u32, |lanes, lane| lanes | u32::from((occupied >> (8 * lane)) & 0xff != 0) << lane);
+    (hit_lanes & occupied_lanes, entries)
 }
 
 /// `a` if it is larger, else `b`: one `max` instruction (`f32::max` also orders NaN, which costs
@@ -156,23 +241,4 @@ fn smaller(a: f32, b: f32) -> f32 {
     } else {
         b
     }
-}
-
-/// Turns the mask of children hit (bit i for child slot i) into `traverse!`'s hit mask, with
-/// obvhs's per-child bits and positions (`CwBvhNode::get_child_and_index_bits`).
-#[inline(always)]
-fn spread_hits(node: &CwBvhNode, hit_lanes: u32, oct_inv4: u32) -> u32 {
-    let (child_bits8, bit_index8) = node.get_child_and_index_bits(oct_inv4);
-    // Over the children hit only (a ray meets two or three of eight on average): a loop over all
-    // eight lanes cost more than the slab test itself.
-    let mut remaining = hit_lanes;
-    let mut hit_mask = 0;
-    while remaining != 0 {
-        let lane = remaining.trailing_zeros();
-        remaining &= remaining - 1;
-        let child_bits = (child_bits8 >> (8 * lane)) as u32 & 0xff;
-        let bit_index = (bit_index8 >> (8 * lane)) as u32 & 0x1f;
-        hit_mask |= child_bits << bit_index;
-    }
-    hit_mask
 }
