@@ -216,10 +216,17 @@ fn child_hits(node: &CwBvhNode, ray: &Ray, negative: [bool; 3], t_max: f32) -> (
         hit_lanes |= u32::from(t_near <= t_far) << lane;
     }
     // Empty slots (meta 0) have no box worth the name.
-    let occupied = u64::from_le_bytes(node.child_meta);
-    let occupied_lanes =
-        (0..8).fold(0u32, |lanes, lane| lanes | u32::from((occupied >> (8 * lane)) & 0xff != 0) << lane);
-    (hit_lanes & occupied_lanes, entries)
+    (hit_lanes & occupied_lanes(u64::from_le_bytes(node.child_meta)), entries)
+}
+
+/// Bit i set where byte i of `meta` is not zero: the high bit of each byte after adding 0x7f to
+/// its low seven bits (or its own high bit), then gathered into the top byte by one multiply
+/// (bit 8i lands on bit 56 + i; the other products fall outside it).
+#[inline(always)]
+fn occupied_lanes(meta: u64) -> u32 {
+    const LOW_SEVEN: u64 = 0x7f7f_7f7f_7f7f_7f7f;
+    let high_bits = (((meta & LOW_SEVEN) + LOW_SEVEN) | meta) & !LOW_SEVEN;
+    ((high_bits >> 7).wrapping_mul(0x0102_0408_1020_4080) >> 56) as u32
 }
 
 /// `a` if it is larger, else `b`: one `max` instruction (`f32::max` also orders NaN, which costs
@@ -240,5 +247,20 @@ fn smaller(a: f32, b: f32) -> f32 {
         a
     } else {
         b
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn occupied_lanes_marks_exactly_the_nonzero_bytes() {
+        for pattern in 0u32..256 {
+            for value in [1u8, 0x80, 0xff, 0x21, 0x7f] {
+                let bytes: [u8; 8] = std::array::from_fn(|lane| if pattern & (1 << lane) != 0 { value } else { 0 });
+                assert_eq!(occupied_lanes(u64::from_le_bytes(bytes)), pattern, "{bytes:?}");
+            }
+        }
     }
 }
