@@ -1,10 +1,8 @@
 //! The acceleration structure: obvhs's compressed wide BVH (CWBVH, Ylitie et al. 2017) over the
-//! scene's triangles, traversed with our own node test (`bvh_traversal.rs`) and our own
-//! watertight triangle test (`triangle.rs`).
-//!
-//! obvhs 0.4's own node test starts every ray at a fixed 1e-4 and its triangle test is not
-//! watertight (read in its source, `cwbvh/node.rs`); neither is used here. The scene's scale
-//! normalisation (`scene.rs`) still matters for the rounding bounds of hit points.
+//! scene's triangles: obvhs builds it, pathlab traverses it (`bvh_traversal.rs`) and tests its
+//! triangles watertight (`triangle.rs`); obvhs's own traversal and triangle test are not used
+//! (why: the header of `bvh_traversal.rs`; obvhs's triangle test lets rays slip through shared
+//! edges).
 
 use std::cell::RefCell;
 use std::time::Duration;
