@@ -466,4 +466,222 @@ mod tests {
         assert_eq!(pixel.nonfinite, 2);
         assert_eq!(pixel.mean(), [2.0; 3]);
     }
+
+    /// A pixel of the grey samples `values`.
+    fn grey_pixel(values: &[f32]) -> PixelStats {
+        let mut pixel = PixelStats::default();
+        for &value in values {
+            pixel.add(Rgb::splat(value), Rgb::ZERO);
+        }
+        pixel
+    }
+
+    /// An independent unbiased estimate of sigma^4: the U-statistic of
+    /// (x_i - x_j)^2 (x_k - x_l)^2 / 4 over ordered quadruples of distinct indices, whose
+    /// expectation is (2 sigma^2 / 2)^2. Symmetric, shift-invariant and of degree four, it is a
+    /// combination of M2^2 and M4 and unbiased for every distribution, so it is the film's
+    /// estimate exactly.
+    fn sigma4_u_statistic(values: &[f64]) -> f64 {
+        let n = values.len();
+        let (mut total, mut count) = (0.0, 0.0);
+        for i in 0..n {
+            for j in (0..n).filter(|&j| j != i) {
+                for k in (0..n).filter(|&k| k != i && k != j) {
+                    for l in (0..n).filter(|&l| l != i && l != j && l != k) {
+                        total += (values[i] - values[j]).powi(2) * (values[k] - values[l]).powi(2) / 4.0;
+                        count += 1.0;
+                    }
+                }
+            }
+        }
+        total / count
+    }
+
+    #[test]
+    fn the_error_estimates_variance_is_the_u_statistic_of_sigma4() {
+        for values in [&[0.0, 1.0, 2.0, 3.0, 10.0][..], &[-1.5, 4.0, 0.25, 0.25, 7.0, 2.0, -3.0], &[1.0, 1.0, 1.0, 5.0]]
+        {
+            let samples: Vec<f32> = values.iter().map(|&value| value as f32).collect();
+            let pixel = grey_pixel(&samples);
+            let n = values.len() as f64;
+            let expected = 2.0 * sigma4_u_statistic(values) / (n * (n - 1.0));
+            for variance in pixel.variance_of_error_estimate() {
+                assert!((variance - expected).abs() <= 1e-12 * expected, "{values:?}: {variance} against {expected}");
+            }
+        }
+        // Below four samples sigma^4 cannot be estimated without bias.
+        assert_eq!(grey_pixel(&[0.0, 1.0, 5.0]).variance_of_error_estimate(), [0.0; 3]);
+    }
+
+    #[test]
+    fn variance_of_the_mean_needs_two_samples() {
+        assert_eq!(grey_pixel(&[3.0]).variance_of_mean(), [0.0; 3]);
+        // Samples 0 and 2: s^2 = 2, s^2 / n = 1.
+        assert_eq!(grey_pixel(&[0.0, 2.0]).variance_of_mean(), [1.0; 3]);
+    }
+
+    #[test]
+    fn describe_names_each_estimate() {
+        assert_eq!(ErrorEstimate::SampleVariance.describe(), "sample variance");
+        assert_eq!(ErrorEstimate::Replicas(4).describe(), "4 replicas");
+        assert_eq!(ErrorEstimate::NotEstimated.describe(), "not estimated");
+    }
+
+    #[test]
+    fn replica_sums_add_finite_samples_only() {
+        let mut sum = ReplicaSum::default();
+        sum.add(Rgb::new(1.0, 2.0, 3.0), Rgb::ZERO);
+        sum.add(Rgb::new(0.5, 0.25, 4.0), Rgb::ONE);
+        sum.add(Rgb::new(f32::NAN, 1.0, 1.0), Rgb::ZERO);
+        sum.add(Rgb::ONE, Rgb::new(0.0, f32::INFINITY, 0.0));
+        assert_eq!(sum, ReplicaSum { count: 2, sum: [1.5, 2.25, 7.0] });
+    }
+
+    #[test]
+    fn light_share_is_the_light_sampled_fraction_of_luminance() {
+        let mut pixel = PixelStats::default();
+        pixel.add(Rgb::new(1.0, 2.0, 3.0), Rgb::new(0.25, 0.5, 0.75));
+        pixel.add(Rgb::new(3.0, 2.0, 1.0), Rgb::ZERO);
+        // Mean (2, 2, 2) of luminance 2; light-sampled luminance 0.5 x (0.2126 + 1.4304 + 0.2166) / 2.
+        let expected = 0.5 * (0.2126 * 0.25 + 0.7152 * 0.5 + 0.0722 * 0.75) / 2.0;
+        assert!((pixel.light_share() - expected).abs() < 1e-7, "{} against {expected}", pixel.light_share());
+        let mut red = PixelStats::default();
+        red.add(Rgb::new(2.0, 0.0, 0.0), Rgb::new(1.0, 0.0, 0.0));
+        assert!((red.light_share() - 0.5).abs() < 1e-7, "{}", red.light_share());
+        let mut over = PixelStats::default();
+        over.add(Rgb::ONE, Rgb::splat(3.0));
+        assert_eq!(over.light_share(), 1.0);
+        assert_eq!(grey_pixel(&[0.0, 0.0]).light_share(), 0.0);
+    }
+
+    #[test]
+    fn a_film_indexes_counts_and_clears_its_pixels() {
+        let mut film = Film::new(3, 2);
+        assert_eq!((film.width(), film.height(), film.pixels().len()), (3, 2, 6));
+        let target = film.begin_pass(2, ErrorEstimate::SampleVariance);
+        assert_eq!((target.replicas, target.replica_sums.len()), (0, 0));
+        // Pixel (x, y) = (2, 1) is the last, row-major.
+        target.pixels[5].add(Rgb::new(1.0, 2.0, 3.0), Rgb::ZERO);
+        target.pixels[5].add(Rgb::new(f32::NAN, 2.0, 3.0), Rgb::ZERO);
+        target.pixels[1].add(Rgb::new(f32::INFINITY, 0.0, 0.0), Rgb::ZERO);
+        target.pixels[1].add(Rgb::ONE, Rgb::ZERO);
+        film.begin_pass(3, ErrorEstimate::SampleVariance);
+        assert_eq!(film.samples_per_pixel(), 5);
+        assert_eq!(film.pixel(2, 1).mean(), [1.0, 2.0, 3.0]);
+        assert_eq!(film.pixel(1, 0).count, 1);
+        assert_eq!(film.pixel(0, 1).count, 0);
+        assert_eq!(film.nonfinite_count(), 2);
+        let image = film.mean_image();
+        assert_eq!((image[5], image[1], image[0]), ([1.0, 2.0, 3.0], [1.0; 3], [0.0; 3]));
+        film.clear();
+        assert_eq!(film, Film::new(3, 2));
+        assert_eq!(film.error_estimate(), ErrorEstimate::SampleVariance);
+    }
+
+    #[test]
+    #[should_panic(expected = "a pass must continue")]
+    fn a_pass_must_keep_the_films_estimate() {
+        let mut film = Film::new(1, 1);
+        film.begin_pass(1, ErrorEstimate::Replicas(2));
+        film.begin_pass(1, ErrorEstimate::SampleVariance);
+    }
+
+    #[test]
+    fn the_estimated_rmse_is_the_root_mean_variance_of_the_means() {
+        let mut film = Film::new(2, 1);
+        assert_eq!(film.estimated_rmse(), Some(0.0));
+        let target = film.begin_pass(2, ErrorEstimate::SampleVariance);
+        // Pixel 0: grey samples 0 and 2, variance of the mean 1 per channel. Pixel 1: blue
+        // samples 1 and 5, variance of the mean 4 in blue only.
+        target.pixels[0].add(Rgb::ZERO, Rgb::ZERO);
+        target.pixels[0].add(Rgb::splat(2.0), Rgb::ZERO);
+        target.pixels[1].add(Rgb::new(1.0, 1.0, 1.0), Rgb::ZERO);
+        target.pixels[1].add(Rgb::new(1.0, 1.0, 5.0), Rgb::ZERO);
+        assert_eq!(film.variance_of_mean_image(), Some(vec![[1.0; 3], [0.0, 0.0, 4.0]]));
+        assert_eq!(film.pixel_variance_of_mean(1), Some([0.0, 0.0, 4.0]));
+        let rmse = film.estimated_rmse().expect("sample variance estimates the error");
+        assert!((rmse - (7.0f64 / 6.0).sqrt()).abs() < 1e-15, "{rmse}");
+        assert_eq!(Film::new(0, 0).estimated_rmse(), Some(0.0));
+        assert_eq!(Film::new(0, 0).estimated_rmse_interval(), None);
+    }
+
+    #[test]
+    fn replicas_estimate_the_error_from_their_means() {
+        let mut film = Film::new(2, 1);
+        let target = film.begin_pass(6, ErrorEstimate::Replicas(3));
+        assert_eq!((target.replicas, target.replica_sums.len()), (3, 6));
+        // Pixel 0: replica means 1, 2 and 6 (two samples each), whose s^2 / K is 7 / 3. Pixel 1
+        // lost a sample of one replica and has no estimate.
+        for (replica, mean) in [1.0f32, 2.0, 6.0].into_iter().enumerate() {
+            for offset in [-0.5, 0.5] {
+                target.replica_sums[replica].add(Rgb::new(mean + offset, 2.0 * mean, 0.0), Rgb::ZERO);
+                target.replica_sums[3 + replica].add(Rgb::splat(mean + offset), Rgb::ZERO);
+            }
+        }
+        target.replica_sums[4].count -= 1;
+        assert_eq!(film.error_estimate(), ErrorEstimate::Replicas(3));
+        let variance = film.pixel_variance_of_mean(0).expect("equal replicas");
+        let expected = [7.0 / 3.0, 28.0 / 3.0, 0.0];
+        for channel in 0..3 {
+            assert!((variance[channel] - expected[channel]).abs() < 1e-12, "{variance:?}");
+        }
+        assert_eq!(film.pixel_variance_of_mean(1), None);
+        assert_eq!(film.estimated_rmse(), None);
+        assert_eq!(film.variance_of_mean_image(), None);
+
+        let mut empty = Film::new(1, 1);
+        empty.begin_pass(2, ErrorEstimate::Replicas(2));
+        assert_eq!(empty.pixel_variance_of_mean(0), None, "replicas without samples estimate nothing");
+
+        let mut single = Film::new(1, 1);
+        let target = single.begin_pass(2, ErrorEstimate::NotEstimated);
+        target.pixels[0].add(Rgb::ZERO, Rgb::ZERO);
+        target.pixels[0].add(Rgb::ONE, Rgb::ZERO);
+        assert_eq!((single.estimated_rmse(), single.estimated_rmse_interval()), (None, None));
+    }
+
+    #[test]
+    fn the_rmse_interval_is_normal_around_the_estimate() {
+        // 16 pixels of five coloured samples each, every pixel a different scale of the same
+        // values: per channel Var(d) = 2 sigma^4 / (n (n - 1)) from the U-statistic, summed
+        // over a pixel's channels as (sum of standard deviations)^2.
+        let values = [0.0, 1.0, 2.0, 3.0, 10.0];
+        let channel_scales = [1.0, 2.0, 0.5];
+        let mut film = Film::new(4, 4);
+        let target = film.begin_pass(5, ErrorEstimate::SampleVariance);
+        let (mut mse, mut variance) = (0.0, 0.0);
+        let n = values.len() as f64;
+        // The values' sample variance: squared deviations from 3.2 sum to 62.8.
+        let sample_variance = 62.8 / 4.0;
+        for (index, pixel) in target.pixels.iter_mut().enumerate() {
+            let scale = 1.0 + index as f64 / 4.0;
+            for value in values {
+                let sample = channel_scales.map(|channel_scale| (scale * channel_scale * value) as f32);
+                pixel.add(Rgb::from_array(sample), Rgb::ZERO);
+            }
+            let mut deviations = 0.0;
+            for channel_scale in channel_scales {
+                let scaled: Vec<f64> = values.iter().map(|&value| scale * channel_scale * value).collect();
+                mse += (scale * channel_scale).powi(2) * sample_variance / n;
+                deviations += (2.0 * sigma4_u_statistic(&scaled) / (n * (n - 1.0))).sqrt();
+            }
+            variance += deviations * deviations;
+        }
+        let channels = 48.0;
+        mse /= channels;
+        let half_width = RMSE_INTERVAL_Z * variance.sqrt() / channels;
+        assert!(mse > half_width, "the test wants an interval that does not reach 0");
+        let rmse = film.estimated_rmse().expect("estimated");
+        assert!((rmse * rmse - mse).abs() < 1e-9 * mse, "{rmse} against {}", mse.sqrt());
+        let (low, high) = film.estimated_rmse_interval().expect("four samples and more");
+        assert!((low - (mse - half_width).sqrt()).abs() < 1e-9, "{low}");
+        assert!((high - (mse + half_width).sqrt()).abs() < 1e-9, "{high}");
+
+        let mut few = Film::new(1, 1);
+        let target = few.begin_pass(3, ErrorEstimate::SampleVariance);
+        for value in [0.0, 1.0, 5.0] {
+            target.pixels[0].add(Rgb::splat(value), Rgb::ZERO);
+        }
+        assert_eq!(few.estimated_rmse_interval(), None, "three samples give no interval");
+    }
 }
