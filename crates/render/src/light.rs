@@ -247,3 +247,188 @@ impl Lights {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::f32::consts::PI;
+
+    use super::*;
+
+    /// Triangle 1: area 0.5 in the plane z = 1, facing down, radiance 4 (power 2). Triangle 3:
+    /// area 2 in the plane x = 2, facing -x, radiance 0.5 (power 1). Both face the origin.
+    fn two_lights() -> Lights {
+        let small = Emitter {
+            triangle: 1,
+            vertices: [Vec3::new(0.0, 0.0, 1.0), Vec3::new(0.0, 1.0, 1.0), Vec3::new(1.0, 0.0, 1.0)],
+            normal: Vec3::NEG_Z,
+            area: 0.5,
+            radiance: Rgb::splat(4.0),
+        };
+        let large = Emitter {
+            triangle: 3,
+            vertices: [Vec3::new(2.0, -1.0, -1.0), Vec3::new(2.0, 0.0, 1.0), Vec3::new(2.0, 1.0, -1.0)],
+            normal: Vec3::NEG_X,
+            area: 2.0,
+            radiance: Rgb::splat(0.5),
+        };
+        Lights::new(vec![small, large], 5)
+    }
+
+    /// The solid angle of a triangle seen from the origin (Van Oosterom and Strackee 1983).
+    fn solid_angle(vertices: [Vec3; 3]) -> f64 {
+        let [a, b, c] = vertices.map(|vertex| vertex.as_dvec3());
+        let numerator = a.dot(b.cross(c)).abs();
+        let denominator = a.length() * b.length() * c.length()
+            + a.dot(b) * c.length()
+            + a.dot(c) * b.length()
+            + b.dot(c) * a.length();
+        2.0 * numerator.atan2(denominator)
+    }
+
+    /// `sample` from the origin on a stratified grid: 15 picks times 32 x 32 points.
+    fn grid_samples(lights: &Lights, pick: LightPick) -> Vec<Option<LightSample>> {
+        let mut samples = Vec::new();
+        for k in 0..15 {
+            for i in 0..32 {
+                for j in 0..32 {
+                    let point_u = Vec2::new((i as f32 + 0.5) / 32.0, (j as f32 + 0.5) / 32.0);
+                    samples.push(lights.sample(pick, Vec3::ZERO, (k as f32 + 0.5) / 15.0, point_u));
+                }
+            }
+        }
+        samples
+    }
+
+    #[test]
+    fn one_over_the_pdf_averages_to_the_lights_solid_angle() {
+        let lights = two_lights();
+        let exact: f64 = lights.emitters().iter().map(|emitter| solid_angle(emitter.vertices)).sum();
+        for pick in [LightPick::Area, LightPick::Power] {
+            let samples = grid_samples(&lights, pick);
+            let estimate =
+                samples.iter().flatten().map(|sample| 1.0 / f64::from(sample.pdf)).sum::<f64>() / samples.len() as f64;
+            assert!((estimate / exact - 1.0).abs() < 5e-3, "{pick:?}: {estimate} against {exact}");
+        }
+    }
+
+    #[test]
+    fn lights_are_picked_by_area_or_by_power() {
+        let lights = two_lights();
+        // By area 0.5 : 2, by power 2 : 1; of 15 pick strata, 3 and 10 fall on the small light.
+        for (pick, small_picks) in [(LightPick::Area, 3 * 1024), (LightPick::Power, 10 * 1024)] {
+            let samples = grid_samples(&lights, pick);
+            assert!(samples.iter().all(Option::is_some), "both lights face the origin");
+            let on_small = samples.iter().flatten().filter(|sample| sample.normal == Vec3::NEG_Z).count();
+            assert_eq!(on_small, small_picks, "{pick:?}");
+        }
+        assert_eq!(lights.total_area(), 2.5);
+        assert!(!lights.is_empty());
+        assert!(Lights::new(Vec::new(), 3).is_empty());
+        assert!(Lights::new(Vec::new(), 3).sample(LightPick::Area, Vec3::ZERO, 0.5, Vec2::splat(0.5)).is_none());
+    }
+
+    #[test]
+    fn a_light_sample_is_a_point_on_the_light_with_its_density() {
+        let lights = two_lights();
+        for pick in [LightPick::Area, LightPick::Power] {
+            let pick_small = if pick == LightPick::Area { 0.2 } else { 2.0 / 3.0 };
+            for sample in grid_samples(&lights, pick).into_iter().flatten() {
+                let small = sample.normal == Vec3::NEG_Z;
+                let (triangle, pick_probability, area, radiance) =
+                    if small { (1, pick_small, 0.5, 4.0) } else { (3, 1.0 - pick_small, 2.0, 0.5) };
+                let point = sample.point;
+                // On the light's plane, inside the triangle.
+                if small {
+                    assert!(
+                        (point.z - 1.0).abs() < 1e-6 && point.x >= 0.0 && point.y >= 0.0 && point.x + point.y <= 1.0
+                    );
+                } else {
+                    assert!(
+                        (point.x - 2.0).abs() < 1e-6
+                            && point.z >= -1.0
+                            && point.y.abs() <= (1.0 - point.z) / 2.0 + 1e-6
+                    );
+                }
+                let distance = point.length();
+                assert!((sample.distance - distance).abs() < 1e-6 * distance);
+                assert!((sample.wi - point / distance).length() < 1e-6);
+                assert_eq!((sample.radiance, sample.distant), (Rgb::splat(radiance), false));
+                assert!(sample.point_error.max_element() < 1e-5);
+                // Area density pick / A_e, times d^2 / cos, and cos = (distance to the plane) / d.
+                let plane_distance = if small { 1.0 } else { 2.0 };
+                let expected = pick_probability / area * distance.powi(3) / plane_distance;
+                assert!((sample.pdf / expected - 1.0).abs() < 1e-5, "{} against {expected}", sample.pdf);
+                let pdf = lights.pdf(pick, Vec3::ZERO, triangle, point);
+                assert!((pdf / sample.pdf - 1.0).abs() < 1e-5, "{pdf} against {}", sample.pdf);
+            }
+        }
+    }
+
+    #[test]
+    fn lights_emit_on_their_front_side_only() {
+        let lights = two_lights();
+        // Above the small light: its back faces the point.
+        let above = Vec3::new(0.25, 0.25, 2.0);
+        for pick_u in [0.05, 0.15] {
+            assert_eq!(lights.sample(LightPick::Area, above, pick_u, Vec2::splat(0.3)), None);
+        }
+        assert_eq!(lights.pdf(LightPick::Area, above, 1, Vec3::new(0.25, 0.25, 1.0)), 0.0);
+        assert!(lights.pdf(LightPick::Area, Vec3::ZERO, 1, Vec3::new(0.25, 0.25, 1.0)) > 0.0);
+        assert_eq!(lights.pdf(LightPick::Area, Vec3::ZERO, 0, Vec3::new(0.25, 0.25, 1.0)), 0.0, "not an emitter");
+        assert_eq!(lights.pdf(LightPick::Area, Vec3::ZERO, 9, Vec3::new(0.25, 0.25, 1.0)), 0.0, "no such triangle");
+        assert_eq!(lights.emitted(1, Vec3::NEG_Z), Rgb::splat(4.0));
+        assert_eq!(lights.emitted(3, Vec3::new(-0.6, 0.0, 0.8)), Rgb::splat(0.5));
+        assert_eq!(lights.emitted(1, Vec3::Z), Rgb::ZERO);
+        assert_eq!(lights.emitted(1, Vec3::X), Rgb::ZERO, "grazing");
+        assert_eq!(lights.emitted(0, Vec3::NEG_Z), Rgb::ZERO);
+        assert_eq!(lights.emitted(9, Vec3::NEG_Z), Rgb::ZERO);
+    }
+
+    #[test]
+    fn the_sky_is_half_of_the_area_pick_and_its_power_share_by_power() {
+        let radius = 3.0;
+        let lights = two_lights().with_environment(Some(Environment::constant(Rgb::ONE)), radius);
+        assert!(lights.environment().is_some());
+        assert_eq!(lights.escaped(Vec3::Y), Rgb::ONE);
+        let sphere = 0.25 / PI;
+        // Power: r^2 times 4 pi L against A L per light (pi left out of both).
+        let sky_power = 9.0 * 4.0 * PI;
+        for (pick, sky_probability) in [(LightPick::Area, 0.5), (LightPick::Power, sky_power / (sky_power + 3.0))] {
+            let pdf = lights.environment_pdf(pick, Vec3::Y);
+            assert!((pdf / (sky_probability * sphere) - 1.0).abs() < 1e-5, "{pick:?}: {pdf}");
+        }
+        // The area lights share the other half by area: 0.1 and 0.4.
+        let small = lights.pdf(LightPick::Area, Vec3::ZERO, 1, Vec3::new(0.25, 0.25, 1.0));
+        let expected = 0.1 / 0.5 * 1.125f32.powf(1.5);
+        assert!((small / expected - 1.0).abs() < 1e-5, "{small} against {expected}");
+        // The last pick stratum is the sky: a direction, tested to infinity.
+        let reference = Vec3::new(0.0, 4.0, 0.0);
+        let sample = lights.sample(LightPick::Area, reference, 0.9, Vec2::new(0.3, 0.7)).expect("the sky");
+        assert!(sample.distant && sample.distance == f32::INFINITY);
+        assert!((sample.pdf / (0.5 * sphere) - 1.0).abs() < 1e-6);
+        assert!((sample.point - (reference + sample.wi * 10.0)).length() < 1e-5, "{:?}", sample.point);
+        assert_eq!((sample.normal, sample.radiance, sample.point_error), (-sample.wi, Rgb::ONE, Vec3::ZERO));
+        assert!((sample.wi.length() - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_sky_alone_is_always_picked_and_a_black_one_is_no_light() {
+        let sky = Lights::new(Vec::new(), 2).with_environment(Some(Environment::constant(Rgb::splat(2.0))), 0.25);
+        assert!(!sky.is_empty());
+        for pick in [LightPick::Area, LightPick::Power] {
+            assert!((sky.environment_pdf(pick, Vec3::X) - 0.25 / PI).abs() < 1e-7);
+        }
+        let reference = Vec3::new(3.0, 0.0, 4.0);
+        let sample = sky.sample(LightPick::Power, reference, 0.5, Vec2::new(0.1, 0.2)).expect("the sky");
+        // 2 max(r, 1) + |reference| = 7 beyond the reference.
+        assert!((sample.point - (reference + sample.wi * 7.0)).length() < 1e-5, "{:?}", sample.point);
+        assert_eq!(sample.radiance, Rgb::splat(2.0));
+
+        let black = two_lights().with_environment(Some(Environment::constant(Rgb::ZERO)), 1.0);
+        assert!(black.environment().is_none());
+        assert_eq!(black.environment_pdf(LightPick::Area, Vec3::X), 0.0);
+        assert_eq!(black.escaped(Vec3::X), Rgb::ZERO);
+        assert!(Lights::new(Vec::new(), 1).with_environment(None, 1.0).is_empty());
+        assert_eq!(two_lights().emitters().len(), 2);
+    }
+}
