@@ -160,4 +160,113 @@ mod tests {
         let power = cos_power_between(lobe, Vec3::Z, exponent);
         assert!((power - 0.5).abs() < 1e-3, "cos^n at the median is 1/2, got {power}");
     }
+
+    /// The mean of `f` over the midpoints of a 64 x 64 grid of the unit square: a quadrature of
+    /// the warp's moments (error far below the tolerances for these smooth integrands).
+    fn grid_mean<const K: usize>(f: impl Fn(Vec2) -> [f64; K]) -> [f64; K] {
+        let mut total = [0.0; K];
+        for i in 0..64 {
+            for j in 0..64 {
+                let values = f(Vec2::new((i as f32 + 0.5) / 64.0, (j as f32 + 0.5) / 64.0));
+                for (sum, value) in total.iter_mut().zip(values) {
+                    *sum += value;
+                }
+            }
+        }
+        total.map(|sum| sum / 4096.0)
+    }
+
+    fn assert_moments(what: &str, measured: &[f64], exact: &[f64]) {
+        for (index, (measured, exact)) in measured.iter().zip(exact).enumerate() {
+            assert!((measured - exact).abs() < 2e-3, "{what}, moment {index}: {measured} against {exact}");
+        }
+    }
+
+    /// Moments x, y, xy, x^2, y^2, z, z^2 of a direction warp.
+    fn direction_moments(warp: impl Fn(Vec2) -> Vec3) -> [f64; 7] {
+        grid_mean(|u| {
+            let d = warp(u).as_dvec3();
+            [d.x, d.y, d.x * d.y, d.x * d.x, d.y * d.y, d.z, d.z * d.z]
+        })
+    }
+
+    /// The same moments of a density of cos(theta) alone, from E[z] and E[z^2], uniform in phi.
+    fn rotational_moments(mean_z: f64, mean_z2: f64) -> [f64; 7] {
+        let mean_x2 = (1.0 - mean_z2) / 2.0;
+        [0.0, 0.0, 0.0, mean_x2, mean_x2, mean_z, mean_z2]
+    }
+
+    #[test]
+    fn the_concentric_disk_is_uniform() {
+        // Over the unit disk of density 1 / pi: E[x^2] = E[y^2] = 1/4, E[x^2 y^2] = 1/24,
+        // and each quadrant has a quarter of the mass.
+        let moments = grid_mean(|u| {
+            let p = sample_concentric_disk(u).as_dvec2();
+            let quadrant = f64::from(u8::from(p.x > 0.0 && p.y > 0.0));
+            [p.x, p.y, p.x * p.y, p.x * p.x, p.y * p.y, p.x * p.x * p.y * p.y, quadrant]
+        });
+        assert_moments("disk", &moments, &[0.0, 0.0, 0.0, 0.25, 0.25, 1.0 / 24.0, 0.25]);
+        assert_eq!(sample_concentric_disk(Vec2::splat(0.5)), Vec2::ZERO);
+        assert!((sample_concentric_disk(Vec2::new(1.0, 0.5)) - Vec2::X).length() < 1e-6);
+        assert!((sample_concentric_disk(Vec2::new(0.5, 0.0)) - Vec2::NEG_Y).length() < 1e-6);
+    }
+
+    #[test]
+    fn hemisphere_warps_have_their_densities_moments() {
+        // Density cos / pi: E[cos^k] = 2 / (k + 2). Uniform: E[cos^k] = 1 / (k + 1).
+        assert_moments("cosine", &direction_moments(sample_cosine_hemisphere), &rotational_moments(2.0 / 3.0, 0.5));
+        assert_moments("uniform", &direction_moments(sample_uniform_hemisphere), &rotational_moments(0.5, 1.0 / 3.0));
+        assert!((cosine_hemisphere_pdf(0.5) - 0.5 / PI).abs() < 1e-7);
+        assert_eq!(cosine_hemisphere_pdf(-0.25), 0.0);
+        assert!((uniform_hemisphere_pdf(0.25) * 2.0 * PI - 1.0).abs() < 1e-6);
+        assert_eq!(uniform_hemisphere_pdf(-0.25), 0.0);
+    }
+
+    #[test]
+    fn the_phong_lobe_has_its_densitys_moments() {
+        // Density (n + 1) / (2 pi) cos^n: E[cos^k] = (n + 1) / (n + 1 + k).
+        for exponent in [0.0f32, 1.0, 20.0] {
+            let n = f64::from(exponent);
+            assert_moments(
+                &format!("Phong n = {exponent}"),
+                &direction_moments(|u| sample_phong_lobe(u, exponent)),
+                &rotational_moments((n + 1.0) / (n + 2.0), (n + 1.0) / (n + 3.0)),
+            );
+        }
+        assert!((phong_lobe_pdf(0.5, 3.0) - 1.0 / PI).abs() < 1e-7);
+        assert!((phong_lobe_pdf(1.0, 0.0) - 0.5 / PI).abs() < 1e-7);
+    }
+
+    #[test]
+    fn cos_power_between_is_the_power_of_the_cosine() {
+        let axis = Vec3::Z;
+        let sixty_degrees = Vec3::new(0.75f32.sqrt(), 0.0, 0.5);
+        for (exponent, expected) in [(0.0, 1.0), (1.0, 0.5), (2.0, 0.25), (10.0, 0.5f32.powi(10))] {
+            let power = cos_power_between(sixty_degrees, axis, exponent);
+            assert!((power / expected - 1.0).abs() < 1e-5, "n = {exponent}: {power} against {expected}");
+        }
+        assert_eq!(cos_power_between(Vec3::X, axis, 2.0), 0.0);
+        assert_eq!(cos_power_between(-sixty_degrees, axis, 0.0), 0.0);
+    }
+
+    #[test]
+    fn the_triangle_warp_is_uniform_in_area() {
+        // Barycentric coordinates of a uniform point are Dirichlet(1, 1, 1): means 1/3, second
+        // moments 1/6, cross moments 1/12.
+        let moments = grid_mean(|u| {
+            let b = sample_uniform_triangle(u).as_dvec3();
+            [b.x, b.y, b.z, b.x * b.x, b.y * b.y, b.z * b.z, b.x * b.y, b.y * b.z]
+        });
+        let (third, sixth, twelfth) = (1.0 / 3.0, 1.0 / 6.0, 1.0 / 12.0);
+        assert_moments("triangle", &moments, &[third, third, third, sixth, sixth, sixth, twelfth, twelfth]);
+    }
+
+    #[test]
+    fn area_density_converts_by_distance_squared_over_the_cosine() {
+        // A point of area density 2 seen at distance 3 at 60 degrees: 2 x 9 / 0.5 = 36.
+        assert!((solid_angle_from_area_pdf(2.0, 9.0, 0.5) - 36.0).abs() < 1e-5);
+        assert!((solid_angle_from_area_pdf(2.0, 9.0, -0.5) - 36.0).abs() < 1e-5);
+        assert_eq!(solid_angle_from_area_pdf(2.0, 9.0, 0.0), 0.0);
+        assert!((INV_TWO_PI * 2.0 * PI - 1.0).abs() < 1e-7);
+    }
 }
