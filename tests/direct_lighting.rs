@@ -81,3 +81,27 @@ fn direct_light_matches_lamberts_polygon_formula_for_every_strategy_and_heuristi
         }
     }
 }
+
+#[test]
+fn the_light_share_is_all_of_direct_light_under_light_sampling_and_none_under_brdf_sampling() {
+    // The camera sees only the plane and depth 2 keeps direct light alone: light sampling
+    // carries every bit of it, BRDF sampling none, MIS most of it on this small light, but not all.
+    let (scene, camera_spec) = lambert::scene();
+    let size = (8, 8);
+    let share = |direct| {
+        let settings = RenderSettings {
+            direct,
+            max_depth: 2,
+            roulette: Roulette { mode: RouletteMode::Off, ..Roulette::default() },
+            ..RenderSettings::default()
+        };
+        let film = common::render(&scene, &camera_spec, size, settings, 16, 3);
+        film.pixels().iter().map(|pixel| pixel.light_share()).collect::<Vec<f64>>()
+    };
+    // Every pixel is lit by light sampling (a black pixel would have share 0).
+    assert!(share(DirectStrategy::Light).iter().all(|share| (share - 1.0).abs() < 1e-5));
+    assert!(share(DirectStrategy::Brdf).iter().all(|&share| share == 0.0));
+    let mis = share(DirectStrategy::Mis);
+    let mean = mis.iter().sum::<f64>() / mis.len() as f64;
+    assert!(mean > 0.5 && mean < 1.0, "MIS light share {mean}");
+}

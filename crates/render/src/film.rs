@@ -499,8 +499,12 @@ mod tests {
 
     #[test]
     fn the_error_estimates_variance_is_the_u_statistic_of_sigma4() {
-        for values in [&[0.0, 1.0, 2.0, 3.0, 10.0][..], &[-1.5, 4.0, 0.25, 0.25, 7.0, 2.0, -3.0], &[1.0, 1.0, 1.0, 5.0]]
-        {
+        for values in [
+            &[0.0, 1.0, 2.0, 3.0, 10.0][..],
+            &[-1.5, 4.0, 0.25, 0.25, 7.0, 2.0, -3.0],
+            &[1.0, 1.0, 1.0, 5.0],
+            &[0.0, 1.0, 3.0, 7.0],
+        ] {
             let samples: Vec<f32> = values.iter().map(|&value| value as f32).collect();
             let pixel = grey_pixel(&samples);
             let n = values.len() as f64;
@@ -510,7 +514,9 @@ mod tests {
             }
         }
         // Below four samples sigma^4 cannot be estimated without bias.
-        assert_eq!(grey_pixel(&[0.0, 1.0, 5.0]).variance_of_error_estimate(), [0.0; 3]);
+        for values in [&[][..], &[2.0], &[0.0, 2.0], &[0.0, 1.0, 5.0]] {
+            assert_eq!(grey_pixel(values).variance_of_error_estimate(), [0.0; 3], "{values:?}");
+        }
     }
 
     #[test]
