@@ -237,3 +237,128 @@ impl Ggx {
         Some(BsdfSample { wi, weight, pdf, delta: false })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The local unit direction at polar angle `theta` and azimuth `phi`.
+    fn direction(theta: f32, phi: f32) -> Vec3 {
+        Vec3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos())
+    }
+
+    /// Walter et al. 2007, eq. 33, in its tangent form.
+    fn walter_distribution(alpha: f64, theta: f64) -> f64 {
+        let alpha2 = alpha * alpha;
+        alpha2 / (std::f64::consts::PI * theta.cos().powi(4) * (alpha2 + theta.tan().powi(2)).powi(2))
+    }
+
+    /// Walter et al. 2007, eq. 34, in its tangent form.
+    fn walter_masking(alpha: f64, theta: f64) -> f64 {
+        2.0 / (1.0 + (1.0 + alpha * alpha * theta.tan().powi(2)).sqrt())
+    }
+
+    fn assert_close(what: &str, value: f32, expected: f64) {
+        assert!((f64::from(value) / expected - 1.0).abs() < 2e-4, "{what}: {value} against {expected}");
+    }
+
+    #[test]
+    fn distribution_and_masking_match_walters_tangent_forms() {
+        for alpha in [0.05f32, 0.3, 1.0] {
+            let ggx = Ggx::new(Rgb::ZERO, Rgb::ONE, alpha, GgxSampling::Ndf);
+            for theta in [0.0f32, 0.02, 0.3, 0.8, 1.3] {
+                let m = direction(theta, 0.7 + theta);
+                let (alpha64, theta64) = (f64::from(alpha), f64::from(theta));
+                assert_close(
+                    &format!("D at {alpha}, {theta}"),
+                    ggx.distribution(m),
+                    walter_distribution(alpha64, theta64),
+                );
+                assert_close(&format!("G1 at {alpha}, {theta}"), ggx.masking(m), walter_masking(alpha64, theta64));
+            }
+            assert_eq!(ggx.distribution(direction(1.8, 0.0)), 0.0);
+            assert_eq!(ggx.masking(direction(1.8, 0.0)), 0.0);
+            assert_eq!(ggx.masking(Vec3::X), 0.0);
+        }
+    }
+
+    #[test]
+    fn eval_and_pdf_are_the_microfacet_formulas() {
+        // Kd = 0.25, Ks = 0.5: the GGX lobe is picked with probability 2/3 (luminance share).
+        let (alpha, theta_o, theta_i) = (0.4f32, 0.5f32, 1.0f32);
+        let (wo, wi) = (direction(theta_o, 0.3), direction(theta_i, 2.5));
+        let half = (wo + wi).normalize();
+        let theta_h = f64::from(half.z).acos();
+        let alpha64 = f64::from(alpha);
+        let density = walter_distribution(alpha64, theta_h);
+        let (cos_o, cos_i) = (f64::from(theta_o).cos(), f64::from(theta_i).cos());
+        let (masking_o, masking_i) =
+            (walter_masking(alpha64, f64::from(theta_o)), walter_masking(alpha64, f64::from(theta_i)));
+        let specular = density * masking_o * masking_i / (4.0 * cos_o * cos_i);
+        let ndf_pdf = density * theta_h.cos() / (4.0 * f64::from(wo.dot(half)));
+        let vndf_pdf = masking_o * density / (4.0 * cos_o);
+        let diffuse_pdf = cos_i / std::f64::consts::PI;
+        for (sampling, lobe_pdf) in [(GgxSampling::Ndf, ndf_pdf), (GgxSampling::Vndf, vndf_pdf)] {
+            let ggx = Ggx::new(Rgb::splat(0.25), Rgb::splat(0.5), alpha, sampling);
+            assert!((ggx.glossy_probability - 2.0 / 3.0).abs() < 1e-6);
+            let value = ggx.eval(wo, wi, Vec3::Z);
+            assert_close("f", value.x, 0.25 / std::f64::consts::PI + 0.5 * specular);
+            assert_close(&format!("{sampling:?} pdf"), ggx.pdf(wo, wi, Vec3::Z), (2.0 * lobe_pdf + diffuse_pdf) / 3.0);
+            let glossy_only = Ggx::new(Rgb::ZERO, Rgb::ONE, alpha, sampling);
+            assert_close(&format!("{sampling:?} lobe pdf"), glossy_only.pdf(wo, wi, Vec3::Z), lobe_pdf);
+            let diffuse_only = Ggx::new(Rgb::ONE, Rgb::ZERO, alpha, sampling);
+            assert_close("diffuse pdf", diffuse_only.pdf(wo, wi, Vec3::Z), diffuse_pdf);
+            let below = direction(1.8, 2.5);
+            assert_eq!((ggx.eval(wo, below, Vec3::Z), ggx.pdf(wo, below, Vec3::Z)), (Rgb::ZERO, 0.0));
+            assert_eq!((ggx.eval(below, wi, Vec3::Z), ggx.pdf(below, wi, Vec3::Z)), (Rgb::ZERO, 0.0));
+            assert!(ggx.sample(below, Vec3::Z, 0.1, Vec2::splat(0.5)).is_none());
+        }
+    }
+
+    #[test]
+    fn the_ndf_sampler_inverts_walters_cdf() {
+        // tan^2 theta_m = alpha^2 u / (1 - u) and phi = 2 pi v (Walter et al. 2007, eqs. 35-36).
+        let alpha = 0.3f32;
+        let ggx = Ggx::new(Rgb::ZERO, Rgb::ONE, alpha, GgxSampling::Ndf);
+        for (u, v) in [(0.1f32, 0.05f32), (0.5, 0.3), (0.9, 0.6), (0.99, 0.85)] {
+            let m = ggx.sample_normal(direction(0.4, 0.0), Vec2::new(u, v));
+            assert!((m.length() - 1.0).abs() < 1e-6);
+            let tan_squared = f64::from(m.x * m.x + m.y * m.y) / f64::from(m.z * m.z);
+            let expected = f64::from(alpha * alpha * u / (1.0 - u));
+            assert!((tan_squared / expected - 1.0).abs() < 1e-4, "{tan_squared} against {expected}");
+            let phi = f64::from(m.y).atan2(f64::from(m.x)).rem_euclid(std::f64::consts::TAU);
+            assert!((phi - std::f64::consts::TAU * f64::from(v)).abs() < 1e-5, "{phi}");
+        }
+    }
+
+    #[test]
+    fn one_over_the_pdf_of_samples_averages_to_the_hemisphere() {
+        // E[1 / p(wi)] over the samples that land above the surface is the solid angle where p
+        // is positive, the whole hemisphere: a midpoint grid of the square as the quadrature
+        // (its error here is below 3e-4).
+        for sampling in GgxSampling::ALL {
+            for (alpha, theta_o) in [(1.0f32, 0.0f32), (1.0, 0.7), (0.6, 0.3)] {
+                let ggx = Ggx::new(Rgb::ZERO, Rgb::ONE, alpha, sampling);
+                let wo = direction(theta_o, 0.4);
+                let mut total = 0.0;
+                let cells = 128;
+                for i in 0..cells {
+                    for j in 0..cells {
+                        let u = Vec2::new((i as f32 + 0.5) / cells as f32, (j as f32 + 0.5) / cells as f32);
+                        if let Some(sample) = ggx.sample(wo, Vec3::Z, 0.0, u) {
+                            total += 1.0 / f64::from(sample.pdf);
+                            let expected = ggx.eval(wo, sample.wi, Vec3::Z) * (sample.wi.z / sample.pdf);
+                            assert!((sample.weight - expected).length() < 1e-4 * expected.length());
+                        }
+                    }
+                }
+                let estimate = total / f64::from(cells * cells);
+                let hemisphere = std::f64::consts::TAU;
+                assert!(
+                    (estimate / hemisphere - 1.0).abs() < 2e-3,
+                    "{sampling:?}, alpha {alpha}, theta_o {theta_o}: {estimate} against {hemisphere}"
+                );
+            }
+        }
+    }
+}
