@@ -613,25 +613,28 @@ mod tests {
 
     #[test]
     fn replicas_estimate_the_error_from_their_means() {
-        let mut film = Film::new(2, 1);
+        let mut film = Film::new(3, 1);
         let target = film.begin_pass(6, ErrorEstimate::Replicas(3));
-        assert_eq!((target.replicas, target.replica_sums.len()), (3, 6));
-        // Pixel 0: replica means 1, 2 and 6 (two samples each), whose s^2 / K is 7 / 3. Pixel 1
-        // lost a sample of one replica and has no estimate.
-        for (replica, mean) in [1.0f32, 2.0, 6.0].into_iter().enumerate() {
+        assert_eq!((target.replicas, target.replica_sums.len()), (3, 9));
+        // Pixel 0: replica means 1, 2 and 6 (two samples each), whose s^2 / K is 7 / 3 (and 28 / 3
+        // at twice the value). Pixel 1: means 0, 3 and 3, s^2 / K = 1. Pixel 2 lost a sample of
+        // one replica and has no estimate.
+        for (replica, (mean, other)) in [(1.0f32, 0.0f32), (2.0, 3.0), (6.0, 3.0)].into_iter().enumerate() {
             for offset in [-0.5, 0.5] {
                 target.replica_sums[replica].add(Rgb::new(mean + offset, 2.0 * mean, 0.0), Rgb::ZERO);
-                target.replica_sums[3 + replica].add(Rgb::splat(mean + offset), Rgb::ZERO);
+                target.replica_sums[3 + replica].add(Rgb::splat(other + offset), Rgb::ZERO);
+                target.replica_sums[6 + replica].add(Rgb::splat(mean + offset), Rgb::ZERO);
             }
         }
-        target.replica_sums[4].count -= 1;
+        target.replica_sums[7].count -= 1;
         assert_eq!(film.error_estimate(), ErrorEstimate::Replicas(3));
-        let variance = film.pixel_variance_of_mean(0).expect("equal replicas");
-        let expected = [7.0 / 3.0, 28.0 / 3.0, 0.0];
-        for channel in 0..3 {
-            assert!((variance[channel] - expected[channel]).abs() < 1e-12, "{variance:?}");
+        for (pixel, expected) in [(0, [7.0 / 3.0, 28.0 / 3.0, 0.0]), (1, [1.0; 3])] {
+            let variance = film.pixel_variance_of_mean(pixel).expect("equal replicas");
+            for channel in 0..3 {
+                assert!((variance[channel] - expected[channel]).abs() < 1e-12, "pixel {pixel}: {variance:?}");
+            }
         }
-        assert_eq!(film.pixel_variance_of_mean(1), None);
+        assert_eq!(film.pixel_variance_of_mean(2), None);
         assert_eq!(film.estimated_rmse(), None);
         assert_eq!(film.variance_of_mean_image(), None);
 
