@@ -692,5 +692,8 @@ mod tests {
             target.pixels[0].add(Rgb::splat(value), Rgb::ZERO);
         }
         assert_eq!(few.estimated_rmse_interval(), None, "three samples give no interval");
+        let target = few.begin_pass(1, ErrorEstimate::SampleVariance);
+        target.pixels[0].add(Rgb::splat(2.0), Rgb::ZERO);
+        assert!(few.estimated_rmse_interval().is_some(), "four samples give an interval");
     }
 }
