@@ -431,4 +431,26 @@ mod tests {
         assert!(Lights::new(Vec::new(), 1).with_environment(None, 1.0).is_empty());
         assert_eq!(two_lights().emitters().len(), 2);
     }
+
+    #[test]
+    fn no_light_sample_has_an_infinite_density() {
+        // A light in the plane z = 0 seen from 1e-44 below it, off to the side: cos theta_light
+        // is a subnormal and d^2 / cos overflows f32, which no estimator can divide by.
+        let light = Emitter {
+            triangle: 0,
+            vertices: [Vec3::ZERO, Vec3::Y, Vec3::X],
+            normal: Vec3::NEG_Z,
+            area: 0.5,
+            radiance: Rgb::ONE,
+        };
+        let lights = Lights::new(vec![light], 1);
+        for (height, finite) in [(-1e-44, false), (-1e-30, true)] {
+            let reference = Vec3::new(2.0, 2.0, height);
+            for u in [Vec2::new(0.1, 0.2), Vec2::new(0.5, 0.5), Vec2::new(0.9, 0.7)] {
+                let sample = lights.sample(LightPick::Area, reference, 0.5, u);
+                assert_eq!(sample.is_some(), finite, "{height}: {sample:?}");
+                assert!(sample.is_none_or(|sample| sample.pdf.is_finite()));
+            }
+        }
+    }
 }
