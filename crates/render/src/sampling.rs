@@ -212,6 +212,26 @@ mod tests {
     }
 
     #[test]
+    fn the_concentric_disk_is_continuous() {
+        // Shirley and Chiu's map is continuous across its wedges (what keeps strata compact):
+        // a step of 1e-3 in the square moves the point by at most a few times that.
+        let step = 1e-3;
+        for i in 1..64 {
+            for j in 1..64 {
+                let u = Vec2::new(i as f32 / 64.0, j as f32 / 64.0);
+                let point = sample_concentric_disk(u);
+                for offset in [Vec2::new(step, 0.0), Vec2::new(0.0, step), Vec2::splat(-step)] {
+                    let moved = (sample_concentric_disk(u + offset) - point).length();
+                    assert!(moved < 8.0 * step, "at {u}: a step of {offset} moves the point by {moved}");
+                }
+            }
+        }
+        // r = b, phi = pi/2 - pi/4 a / b where |b| > |a| (a, b = 2u - 1).
+        let (sin, cos) = (3.0 * FRAC_PI_4 / 2.0).sin_cos();
+        assert!((sample_concentric_disk(Vec2::new(0.75, 1.0)) - Vec2::new(cos, sin)).length() < 1e-6);
+    }
+
+    #[test]
     fn hemisphere_warps_have_their_densities_moments() {
         // Density cos / pi: E[cos^k] = 2 / (k + 2). Uniform: E[cos^k] = 1 / (k + 1).
         assert_moments("cosine", &direction_moments(sample_cosine_hemisphere), &rotational_moments(2.0 / 3.0, 0.5));
