@@ -143,3 +143,22 @@ fn roulette_starts_at_its_depth_and_survives_with_its_probability() {
     let (rays, samples) = rays(&scene, &camera, roulette, 16);
     assert_ray_count(rays, samples, 1.0 + 0.95 / 0.05, 0.95 / 0.05f64.powi(2), "survival capped at 0.95");
 }
+
+#[test]
+fn a_path_whose_throughput_underflows_to_zero_ends() {
+    // Without roulette, a depth limit of 400 in a furnace of albedo 1/2: the throughput halves
+    // at each bounce and is zero in f32 after about 150 (2^-149 is the least subnormal), and a
+    // path that can carry nothing more traces no more rays.
+    let (scene, camera) = furnace("underflow", [0.5; 3]);
+    let settings = RenderSettings {
+        direct: DirectStrategy::Brdf,
+        max_depth: 400,
+        roulette: Roulette { mode: RouletteMode::Off, ..Roulette::default() },
+        ..RenderSettings::default()
+    };
+    let camera = scene.camera(&camera, 4, 4).expect("camera");
+    let job = RenderJob { scene: &scene, camera, settings, seed: 3 };
+    let pass = job.render_pass(&mut Film::new(4, 4), 2);
+    let rays_per_path = pass.rays as f64 / pass.samples as f64;
+    assert!((140.0..=160.0).contains(&rays_per_path), "{rays_per_path} rays per path");
+}
