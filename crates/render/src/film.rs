@@ -477,10 +477,10 @@ mod tests {
     }
 
     /// An independent unbiased estimate of sigma^4: the U-statistic of
-    /// (x_i - x_j)^2 (x_k - x_l)^2 / 4 over ordered quadruples of distinct indices, whose
-    /// expectation is (2 sigma^2 / 2)^2. Symmetric, shift-invariant and of degree four, it is a
-    /// combination of M2^2 and M4 and unbiased for every distribution, so it is the film's
-    /// estimate exactly.
+    /// (x_i - x_j)^2 / 2 times (x_k - x_l)^2 / 2 over ordered quadruples of distinct indices,
+    /// two independent factors of mean sigma^2 each. Symmetric, shift-invariant and of degree
+    /// four, it is a combination of M2^2 and M4 and unbiased for every distribution, so it is
+    /// the film's estimate exactly.
     fn sigma4_u_statistic(values: &[f64]) -> f64 {
         let n = values.len();
         let (mut total, mut count) = (0.0, 0.0);
@@ -548,7 +548,8 @@ mod tests {
         let mut pixel = PixelStats::default();
         pixel.add(Rgb::new(1.0, 2.0, 3.0), Rgb::new(0.25, 0.5, 0.75));
         pixel.add(Rgb::new(3.0, 2.0, 1.0), Rgb::ZERO);
-        // Mean (2, 2, 2) of luminance 2; light-sampled luminance 0.5 x (0.2126 + 1.4304 + 0.2166) / 2.
+        // Mean (2, 2, 2), of luminance 2; the light-sampled luminance is half that of the first
+        // sample's light part (0.25, 0.5, 0.75).
         let expected = 0.5 * (0.2126 * 0.25 + 0.7152 * 0.5 + 0.0722 * 0.75) / 2.0;
         assert!((pixel.light_share() - expected).abs() < 1e-7, "{} against {expected}", pixel.light_share());
         let mut red = PixelStats::default();

@@ -301,6 +301,9 @@ mod tests {
 
     #[test]
     fn one_over_the_pdf_averages_to_the_lights_solid_angle() {
+        // E[1 / p(wi)] over the samples is the solid angle that the lights cover from the origin
+        // (both face it, neither hides the other), whatever the pick: a stratified grid as the
+        // quadrature.
         let lights = two_lights();
         let exact: f64 = lights.emitters().iter().map(|emitter| solid_angle(emitter.vertices)).sum();
         for pick in [LightPick::Area, LightPick::Power] {
