@@ -361,4 +361,17 @@ mod tests {
             }
         }
     }
+
+    #[test]
+    fn nearly_opposite_grazing_directions_give_no_nan() {
+        // wo + wi = (0, 0, 2e-23), whose squared length underflows f32 to zero: the half vector
+        // cannot be normalised, and f and the pdf must still be finite.
+        let (wo, wi) = (Vec3::new(1.0, 0.0, 1e-23), Vec3::new(-1.0, 0.0, 1e-23));
+        for sampling in GgxSampling::ALL {
+            let ggx = Ggx::new(Rgb::splat(0.5), Rgb::splat(0.5), 0.3, sampling);
+            let value = ggx.eval(wo, wi, Vec3::Z);
+            assert!(value.is_finite() && value.min_element() >= 0.5 * FRAC_1_PI, "{sampling:?}: {value}");
+            assert!(ggx.pdf(wo, wi, Vec3::Z).is_finite(), "{sampling:?}");
+        }
+    }
 }
