@@ -374,4 +374,54 @@ mod tests {
             assert!(ggx.pdf(wo, wi, Vec3::Z).is_finite(), "{sampling:?}");
         }
     }
+
+    #[test]
+    fn visible_normals_have_the_moments_of_heitzs_density() {
+        // Heitz 2018, eq. 1: D_wo(m) = G1(wo) max(0, wo . m) D(m) / cos theta_o. Its moments by
+        // a midpoint rule in (theta, phi) against the mean over a grid of the sampler's square
+        // (they agree within 3e-5; a wrong warp is off by 0.1).
+        let moments = |m: glam::DVec3| [m.x, m.z, m.x * m.x, m.y * m.y, m.z * m.z];
+        for (alpha, theta_o) in [(0.3f32, 1.2f32), (1.0, 1.4), (0.6, 0.7)] {
+            let ggx = Ggx::new(Rgb::ZERO, Rgb::ONE, alpha, GgxSampling::Vndf);
+            let wo = direction(theta_o, 0.0);
+            let cells = 128;
+            let mut sampled = [0.0; 5];
+            for i in 0..cells {
+                for j in 0..cells {
+                    let u = Vec2::new((i as f32 + 0.5) / cells as f32, (j as f32 + 0.5) / cells as f32);
+                    let m = ggx.sample_normal(wo, u).as_dvec3();
+                    for (sum, value) in sampled.iter_mut().zip(moments(m)) {
+                        *sum += value / f64::from(cells * cells);
+                    }
+                }
+            }
+            let (alpha64, theta64) = (f64::from(alpha), f64::from(theta_o));
+            let wo64 = wo.as_dvec3();
+            let scale = walter_masking(alpha64, theta64) / theta64.cos();
+            let (theta_steps, phi_steps) = (400, 800);
+            let (d_theta, d_phi) =
+                (std::f64::consts::FRAC_PI_2 / f64::from(theta_steps), std::f64::consts::TAU / f64::from(phi_steps));
+            let (mut mass, mut exact) = (0.0, [0.0; 5]);
+            for a in 0..theta_steps {
+                let theta = (f64::from(a) + 0.5) * d_theta;
+                let density = walter_distribution(alpha64, theta);
+                for b in 0..phi_steps {
+                    let phi = (f64::from(b) + 0.5) * d_phi;
+                    let m = glam::DVec3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos());
+                    let weight = scale * wo64.dot(m).max(0.0) * density * theta.sin() * d_theta * d_phi;
+                    mass += weight;
+                    for (sum, value) in exact.iter_mut().zip(moments(m)) {
+                        *sum += weight * value;
+                    }
+                }
+            }
+            assert!((mass - 1.0).abs() < 1e-3, "alpha {alpha}, theta_o {theta_o}: D_wo integrates to {mass}");
+            for (index, (sampled, exact)) in sampled.iter().zip(exact).enumerate() {
+                assert!(
+                    (sampled - exact).abs() < 5e-4,
+                    "alpha {alpha}, theta_o {theta_o}, moment {index}: {sampled} against {exact}"
+                );
+            }
+        }
+    }
 }
