@@ -32,13 +32,13 @@ use obvhs::cwbvh::node::CwBvhNode;
 use obvhs::cwbvh::CwBvh;
 use obvhs::ray::Ray;
 
+use crate::offset::gamma;
 use crate::triangle::{ShearedRay, TriangleHit, TriangleVertices};
 
-/// Relative rounding error of a slab distance as computed below, gamma(8) = 8 u / (1 - 8 u) with
-/// u = 2^-24 (Higham's gamma_n, as pbrt-v4 uses it): seven rounded operations lead to it (the
-/// inverse direction, p - o, two products by it, the byte's product, the sum, the slack's own sum)
-/// and one more covers the slack's computation.
-const SLAB_GAMMA: f32 = 8.0 * (f32::EPSILON * 0.5) / (1.0 - 8.0 * (f32::EPSILON * 0.5));
+/// Relative rounding error of a slab distance as computed below, gamma(8) (pbrt-v4's gamma_n):
+/// seven rounded operations lead to it (the inverse direction, p - o, two products by it, the
+/// byte's product, the sum, the slack's own sum) and one more covers the slack's computation.
+const SLAB_GAMMA: f32 = gamma(8);
 
 /// One pending child on the traversal stack: where the ray enters its box, and what it is.
 #[derive(Clone, Copy, Debug, Default)]
