@@ -41,7 +41,7 @@ use crate::triangle::{ShearedRay, TriangleHit, TriangleVertices};
 const SLAB_GAMMA: f32 = gamma(8);
 
 /// One pending child on the traversal stack: where the ray enters its box, and what it is.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug)]
 pub(crate) struct PendingChild {
     /// The ray's entry distance into the child's box (0 when it starts inside).
     t_entry: f32,
