@@ -32,6 +32,7 @@ pub mod heuristic;
 #[cfg(feature = "image-io")]
 pub mod image_io;
 pub mod integrator;
+pub mod integrator_choice;
 pub mod light;
 pub mod material;
 pub mod metrics;

@@ -13,6 +13,7 @@ pub use patch::{ResolvedSettings, SettingsPatch, KEYS};
 
 use crate::error::{Error, Result};
 use crate::heuristic::{Heuristic, MisWeighting};
+use crate::integrator_choice::Integrator;
 use crate::material::GgxSampling;
 use crate::sampler::Sampler;
 use crate::shading::ShadingNormals;
@@ -105,6 +106,9 @@ pub struct RenderSettings {
     /// error of stratified and low-discrepancy samples (the independent sampler needs none).
     #[serde(default = "default_replicas")]
     pub replicas: u32,
+    /// Which implementation of the path tracer renders (the estimate is the same).
+    #[serde(default)]
+    pub integrator: Integrator,
 }
 
 /// Replicas of the built-in settings.
@@ -128,6 +132,7 @@ impl Default for RenderSettings {
             ggx_sampling: GgxSampling::default(),
             sampler: Sampler::default(),
             replicas: DEFAULT_REPLICAS,
+            integrator: Integrator::default(),
         }
     }
 }

@@ -149,6 +149,7 @@ impl SettingsPatch {
             ggx_sampling: self.ggx_sampling.unwrap_or(builtin.ggx_sampling),
             sampler: self.sampler.unwrap_or(builtin.sampler),
             replicas: self.replicas.unwrap_or(builtin.replicas),
+            integrator: builtin.integrator,
         };
         // A value that is given is checked even where it does not apply (a beta under the balance
         // heuristic): a scene file that says `beta = -3` is wrong whatever else it says.
