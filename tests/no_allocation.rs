@@ -1,10 +1,11 @@
-//! The hot loop allocates nothing: tracing camera paths, with every strategy and on scenes with
-//! Phong, mirror and Lambertian surfaces, makes no heap allocation, per ray or per sample. A counting global allocator watches this test binary's main thread.
+//! The hot loop allocates nothing: tracing camera paths, by either integrator, with every strategy
+//! and on scenes with Phong, mirror and Lambertian surfaces, makes no heap allocation, per ray or per sample. A counting global allocator watches this test binary's main thread.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::path::Path;
 
+use pathlab_render::integrator_choice::Integrator;
 use pathlab_render::render::RenderJob;
 use pathlab_render::scene_file::load_scene;
 use pathlab_render::settings::RenderSettings;
@@ -58,24 +59,27 @@ fn tracing_paths_allocates_nothing() {
     for scene_file in ["assets/scenes/cornell-box.toml", "assets/scenes/veach-mis.toml"] {
         let loaded = load_scene(&root.join(scene_file)).expect("bundled scene loads");
         let camera = loaded.scene.camera(&loaded.camera, 16, 16).expect("camera");
-        for direct in DirectStrategy::ALL {
-            for indirect in IndirectStrategy::ALL {
-                let settings = RenderSettings { direct, indirect, max_depth: 8, ..RenderSettings::default() };
-                let job = RenderJob { scene: &loaded.scene, camera, settings, seed: 5 };
-                // The first query of a thread sets up its traversal state; that is not per ray.
-                let _ = job.sample_pixel(0, 0, 0);
-                let mut rays = 0u64;
-                let count = allocations_during(|| {
-                    for sample_index in 0..4 {
+        for integrator in Integrator::ALL {
+            for direct in DirectStrategy::ALL {
+                for indirect in IndirectStrategy::ALL {
+                    let settings =
+                        RenderSettings { direct, indirect, max_depth: 8, integrator, ..RenderSettings::default() };
+                    let job = RenderJob { scene: &loaded.scene, camera, settings, seed: 5 };
+                    // The first query of a thread sets up its traversal state and, for the
+                    // wavefront, its batch; that is not per ray.
+                    job.trace_row(0, 0, 1, |_, _, _| {});
+                    let mut rays = 0u64;
+                    let count = allocations_during(|| {
                         for y in 0..16 {
-                            for x in 0..16 {
-                                rays += u64::from(job.sample_pixel(x, y, sample_index).rays);
-                            }
+                            job.trace_row(y, 0, 4, |_, _, path| rays += u64::from(path.rays));
                         }
-                    }
-                });
-                assert!(rays > 1000, "{scene_file}: the paths must trace rays ({rays})");
-                assert_eq!(count, 0, "{scene_file} {direct:?}/{indirect:?}: {count} allocations over {rays} rays");
+                    });
+                    assert!(rays > 1000, "{scene_file}: the paths must trace rays ({rays})");
+                    assert_eq!(
+                        count, 0,
+                        "{scene_file} {integrator:?} {direct:?}/{indirect:?}: {count} allocations over {rays} rays"
+                    );
+                }
             }
         }
     }

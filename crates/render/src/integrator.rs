@@ -43,7 +43,7 @@ pub struct PathSample {
 
 /// How the ray being traced was generated, which decides the MIS weight of emission it finds.
 #[derive(Clone, Copy, Debug)]
-enum Origin {
+pub(crate) enum Origin {
     /// Camera ray or a mirror bounce: the emission is counted with weight 1.
     Unweighted,
     /// A sampled continuation from `point`, drawn with solid-angle density `pdf`;
@@ -166,7 +166,11 @@ pub fn trace_path(
 /// The weight of emission found by a ray that came from `came_from`: 1 where only this ray can
 /// count it, 0 where light sampling already did, the heuristic's share under MIS with
 /// `pdf_light(vertex)`, the light-sampling density of what was found as seen from the vertex.
-fn emission_weight(settings: &RenderSettings, came_from: Origin, pdf_light: impl FnOnce(Vec3) -> f32) -> f32 {
+pub(crate) fn emission_weight(
+    settings: &RenderSettings,
+    came_from: Origin,
+    pdf_light: impl FnOnce(Vec3) -> f32,
+) -> f32 {
     match came_from {
         Origin::Unweighted | Origin::Sampled { lights_sampled: false, .. } => 1.0,
         Origin::Sampled { point, pdf, lights_sampled: true } => match settings.direct {

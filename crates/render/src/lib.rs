@@ -8,7 +8,8 @@
 //! [`frame`], about vertex or geometric normals ([`shading`]); area [`light`]s and the
 //! [`environment`] (a constant sky or an [`environment_map`], chosen by an
 //! [`environment_choice`]), picked from a discrete [`distribution`]; warps in [`sampling`]; the [`heuristic`]s and [`strategy`]s
-//! gathered in [`settings`]; the path tracer in [`integrator`], spawning rays with [`offset`] and
+//! gathered in [`settings`]; the path tracer in [`integrator`] (and its batched twin, the wavefront, chosen by
+//! [`integrator_choice`]), spawning rays with [`offset`] and
 //! drawing numbers from the counter-based [`sampler`] (independent, stratified or
 //! Sobol); passes of [`render`] into the [`film`]
 //! (Welford statistics); [`metrics`] of error against a reference, display transforms in
@@ -51,6 +52,7 @@ pub mod strategy;
 pub mod text;
 pub mod tonemap;
 pub mod triangle;
+mod wavefront;
 
 pub use error::{Error, Result};
 

@@ -12,9 +12,11 @@ use rayon::prelude::*;
 use crate::camera::Camera;
 use crate::film::{Film, PixelStats, ReplicaSum};
 use crate::integrator::{trace_path, PathSample};
+use crate::integrator_choice::Integrator;
 use crate::sampler::PixelSample;
 use crate::scene::Scene;
 use crate::settings::RenderSettings;
+use crate::wavefront;
 
 /// What a render needs besides its film: scene, camera, estimator and seed.
 #[derive(Clone, Copy)]
@@ -48,6 +50,28 @@ impl RenderJob<'_> {
             PixelSample::new(settings.sampler, settings.replicas, self.seed, pixel_index, u64::from(sample_index));
         let direction = self.camera.direction(x, y, pixel_sample.camera().pixel_jitter);
         trace_path(self.scene, settings, self.camera.eye(), direction, &pixel_sample)
+    }
+
+    /// Samples `first_sample..first_sample + samples` of every pixel of row `y`, traced by the
+    /// settings' integrator and handed to `accumulate(x, sample_index, path)` in pixel then
+    /// sample order (the order in which the film adds them).
+    pub fn trace_row(
+        &self,
+        y: u32,
+        first_sample: u32,
+        samples: u32,
+        mut accumulate: impl FnMut(u32, u32, &PathSample),
+    ) {
+        match self.settings.integrator {
+            Integrator::Reference => {
+                for x in 0..self.camera.width() {
+                    for sample_index in first_sample..first_sample + samples {
+                        accumulate(x, sample_index, &self.sample_pixel(x, y, sample_index));
+                    }
+                }
+            }
+            Integrator::Fast => wavefront::trace_row(self, y, first_sample, samples, accumulate),
+        }
     }
 
     /// Adds `samples` samples to every pixel of `film`, continuing its sample indices.
@@ -90,17 +114,15 @@ impl RenderJob<'_> {
                 return None;
             }
             let mut rays = 0u64;
-            for (x, pixel) in row.iter_mut().enumerate() {
-                for sample_index in first_sample..first_sample + samples {
-                    let path = self.sample_pixel(x as u32, y as u32, sample_index);
-                    rays += u64::from(path.rays);
-                    pixel.add(path.radiance, path.light_radiance);
-                    if replicas > 0 {
-                        replica_row[x * replicas + sample_index as usize % replicas]
-                            .add(path.radiance, path.light_radiance);
-                    }
+            self.trace_row(y as u32, first_sample, samples, |x, sample_index, path| {
+                let x = x as usize;
+                rays += u64::from(path.rays);
+                row[x].add(path.radiance, path.light_radiance);
+                if replicas > 0 {
+                    replica_row[x * replicas + sample_index as usize % replicas]
+                        .add(path.radiance, path.light_radiance);
                 }
-            }
+            });
             Some(rays)
         };
         let rows = target.pixels.par_chunks_mut(width).enumerate();

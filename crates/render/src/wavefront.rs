@@ -1,0 +1,300 @@
+//! The wavefront path tracer: the paths of a batch advance together, one stage at a time over the
+//! whole batch (closest hit, shading, shadow rays), instead of one path from camera to end
+//! (Laine, Karras and Aila 2013, "Megakernels Considered Harmful"; pbrt-v4's
+//! `WavefrontPathIntegrator`).
+//!
+//! It computes what [`trace_path`](crate::integrator::trace_path) computes, bit for bit: each
+//! path draws the same numbers, makes the same decisions in the same order and adds the same
+//! terms to its radiance in the same order (the emission a vertex finds, then its light sample
+//! once the shadow ray is answered, then the next vertex's emission), so the two films are
+//! identical and the reference stays the one to read (`tests/wavefront.rs` checks every
+//! combination of strategy, heuristic, light pick, continuation and roulette).
+//!
+//! What the stages change is the order of work: each stage runs one kind of code over up to
+//! [`BATCH`] paths (the closest-hit stage only traversal, the shadow stage only occlusion), and
+//! finished paths leave the list of active ones after every bounce (compaction), so later
+//! stages touch only live paths. The batch's storage is allocated once per thread and reused.
+
+use std::cell::RefCell;
+use std::ops::Range;
+
+use glam::Vec3;
+
+use crate::integrator::{emission_weight, Origin, PathSample};
+use crate::light::LightSample;
+use crate::offset::offset_ray_origin;
+use crate::render::RenderJob;
+use crate::sampler::PixelSample;
+use crate::scene::{Scene, SurfaceHit};
+use crate::settings::RenderSettings;
+use crate::shading::ShadingFrame;
+use crate::strategy::{DirectStrategy, RouletteMode};
+use crate::{max_channel, Rgb};
+
+/// Paths traced together: enough that a stage's loop runs long, few enough that the batch's
+/// state (about 60 KB) stays in the core's L2 cache.
+pub(crate) const BATCH: usize = 256;
+
+/// One camera path in flight.
+#[derive(Clone, Copy, Debug)]
+struct PathState {
+    /// Where the path's numbers come from.
+    pixel_sample: PixelSample,
+    /// Start of the ray to trace next.
+    ray_origin: Vec3,
+    /// Unit direction of the ray to trace next.
+    ray_direction: Vec3,
+    /// How the ray to trace next was generated.
+    came_from: Origin,
+    /// The product of BRDF weights (and roulette's 1 / survival) so far.
+    throughput: Rgb,
+    /// The estimate so far, and the part light sampling added.
+    sample: PathSample,
+    /// Path segments traced so far, the one being traced included.
+    depth: u32,
+}
+
+/// A shadow ray waiting for its occlusion test, with what its path gains if it is unblocked.
+#[derive(Clone, Copy, Debug)]
+struct ShadowRay {
+    /// The path's slot in the batch.
+    path: u32,
+    /// The shading point.
+    from: SurfaceHit,
+    /// The light sample the ray goes to.
+    light: LightSample,
+    /// Radiance the light sample contributes, MIS weight and throughput included.
+    contribution: Rgb,
+}
+
+/// The storage of one batch, reused from batch to batch.
+#[derive(Debug, Default)]
+struct Batch {
+    /// Every path of the batch, finished or not, in pixel then sample order.
+    paths: Vec<PathState>,
+    /// The slots of the paths still being traced.
+    active: Vec<u32>,
+    /// The closest hit of each active path's ray, in the order of `active`.
+    hits: Vec<Option<SurfaceHit>>,
+    /// Shadow rays of the current bounce.
+    shadow_rays: Vec<ShadowRay>,
+}
+
+thread_local! {
+    /// One batch per thread, so that tracing allocates nothing after a thread's first batch.
+    static BATCH_STORAGE: RefCell<Batch> = RefCell::new(Batch::with_capacity(BATCH));
+}
+
+/// Traces samples `first_sample..first_sample + samples` of every pixel of row `y`, in pixel
+/// then sample order, handing each finished path to `accumulate(x, sample_index, path)` in that
+/// order.
+pub(crate) fn trace_row(
+    job: &RenderJob<'_>,
+    y: u32,
+    first_sample: u32,
+    samples: u32,
+    mut accumulate: impl FnMut(u32, u32, &PathSample),
+) {
+    let scene = job.scene;
+    // What the scene cannot use is left out once per row, as `trace_path` does per path.
+    let settings = &job.settings.fit_to(scene.summary()).settings;
+    let path_count = u64::from(job.camera.width()) * u64::from(samples);
+    BATCH_STORAGE.with_borrow_mut(|batch| {
+        let mut first_path = 0u64;
+        while first_path < path_count {
+            let end = (first_path + BATCH as u64).min(path_count);
+            batch.generate(job, settings, y, first_sample..first_sample + samples, first_path..end);
+            while !batch.active.is_empty() {
+                batch.find_hits(scene);
+                batch.shade(scene, settings);
+                batch.trace_shadow_rays(scene);
+            }
+            for (offset, path) in batch.paths.iter().enumerate() {
+                let index = first_path + offset as u64;
+                let x = (index / u64::from(samples)) as u32;
+                accumulate(x, first_sample + (index % u64::from(samples)) as u32, &path.sample);
+            }
+            first_path = end;
+        }
+    });
+}
+
+impl Batch {
+    /// Empty storage for `capacity` paths.
+    fn with_capacity(capacity: usize) -> Self {
+        Self {
+            paths: Vec::with_capacity(capacity),
+            active: Vec::with_capacity(capacity),
+            hits: Vec::with_capacity(capacity),
+            shadow_rays: Vec::with_capacity(capacity),
+        }
+    }
+
+    /// Starts the camera paths `paths` of row `y`, under the fitted `settings`: path j of the
+    /// row is sample `sample_range.start + j % samples` of pixel `j / samples`.
+    fn generate(
+        &mut self,
+        job: &RenderJob<'_>,
+        settings: &RenderSettings,
+        y: u32,
+        sample_range: Range<u32>,
+        paths: Range<u64>,
+    ) {
+        self.paths.clear();
+        self.active.clear();
+        let camera = &job.camera;
+        let samples = u64::from(sample_range.end - sample_range.start);
+        let row_start = u64::from(y) * u64::from(camera.width());
+        for index in paths {
+            let x = (index / samples) as u32;
+            let sample_index = u64::from(sample_range.start) + index % samples;
+            let pixel_sample =
+                PixelSample::new(settings.sampler, settings.replicas, job.seed, row_start + u64::from(x), sample_index);
+            let ray_direction = camera.direction(x, y, pixel_sample.camera().pixel_jitter);
+            self.active.push(self.paths.len() as u32);
+            self.paths.push(PathState {
+                pixel_sample,
+                ray_origin: camera.eye(),
+                ray_direction,
+                came_from: Origin::Unweighted,
+                throughput: Rgb::ONE,
+                sample: PathSample::default(),
+                depth: 1,
+            });
+        }
+    }
+
+    /// The closest-hit stage: traces every active path's ray.
+    fn find_hits(&mut self, scene: &Scene) {
+        self.hits.clear();
+        for &slot in &self.active {
+            let path = &mut self.paths[slot as usize];
+            path.sample.rays += 1;
+            self.hits.push(scene.intersect(path.ray_origin, path.ray_direction));
+        }
+    }
+
+    /// The shading stage: at every active path's hit, counts the emission found, samples a
+    /// light (queueing the shadow ray), draws the continuation and plays roulette; paths that
+    /// end leave the active list.
+    fn shade(&mut self, scene: &Scene, settings: &RenderSettings) {
+        self.shadow_rays.clear();
+        let mut still_active = 0;
+        for position in 0..self.active.len() {
+            let slot = self.active[position];
+            let path = &mut self.paths[slot as usize];
+            let continues = match &self.hits[position] {
+                None => {
+                    escape(scene, settings, path);
+                    false
+                }
+                Some(hit) => shade_vertex(scene, settings, slot, path, hit, &mut self.shadow_rays),
+            };
+            if continues {
+                self.active[still_active] = slot;
+                still_active += 1;
+            }
+        }
+        self.active.truncate(still_active);
+    }
+
+    /// The shadow stage: adds each queued light sample whose shadow ray is unblocked.
+    fn trace_shadow_rays(&mut self, scene: &Scene) {
+        for shadow_ray in &self.shadow_rays {
+            if scene.sees(&shadow_ray.from, &shadow_ray.light) {
+                let sample = &mut self.paths[shadow_ray.path as usize].sample;
+                sample.radiance += shadow_ray.contribution;
+                sample.light_radiance += shadow_ray.contribution;
+            }
+        }
+    }
+}
+
+/// A path whose ray left the scene: it sees the environment, if there is one.
+fn escape(scene: &Scene, settings: &RenderSettings, path: &mut PathState) {
+    let lights = scene.lights();
+    let escaped = lights.escaped(path.ray_direction);
+    if escaped != Rgb::ZERO {
+        let weight = emission_weight(settings, path.came_from, |_| {
+            lights.environment_pdf(settings.light_pick, path.ray_direction)
+        });
+        path.sample.radiance += path.throughput * escaped * weight;
+    }
+}
+
+/// One vertex of `trace_path`'s loop at `hit`, with the light sample's shadow ray queued on
+/// `shadow_rays` instead of traced; true when the path goes on.
+fn shade_vertex(
+    scene: &Scene,
+    settings: &RenderSettings,
+    slot: u32,
+    path: &mut PathState,
+    hit: &SurfaceHit,
+    shadow_rays: &mut Vec<ShadowRay>,
+) -> bool {
+    let lights = scene.lights();
+    let wo = -path.ray_direction;
+    let emitted = lights.emitted(hit.triangle, wo);
+    if emitted != Rgb::ZERO {
+        let weight = emission_weight(settings, path.came_from, |point| {
+            lights.pdf(settings.light_pick, point, hit.triangle, hit.point)
+        });
+        path.sample.radiance += path.throughput * emitted * weight;
+    }
+    if settings.max_depth != 0 && path.depth >= settings.max_depth {
+        return false;
+    }
+    let material = &scene.surface_of(hit.triangle).material.with_ggx_sampling(settings.ggx_sampling);
+    if material.is_black() {
+        return false;
+    }
+    let frame = ShadingFrame::new(hit, wo, settings.normals);
+    let lights_sampled = settings.direct.samples_lights() && !material.is_delta();
+    let u = path.pixel_sample.vertex(path.depth);
+
+    if lights_sampled {
+        if let Some(light) = lights.sample(settings.light_pick, hit.point, u.light_pick, u.light_point) {
+            let (brdf, cos_surface) = frame.scattering(material, wo, light.wi);
+            if cos_surface > 0.0 && brdf != Rgb::ZERO {
+                path.sample.rays += 1;
+                let weight = match settings.direct {
+                    DirectStrategy::Mis => {
+                        let pdf_continuation = frame.pdf(settings.indirect, material, wo, light.wi);
+                        settings.mis.weight(light.pdf, pdf_continuation)
+                    }
+                    _ => 1.0,
+                };
+                let contribution = path.throughput * brdf * light.radiance * (cos_surface * weight / light.pdf);
+                shadow_rays.push(ShadowRay { path: slot, from: *hit, light, contribution });
+            }
+        }
+    }
+
+    let Some(sample) = frame.sample(settings.indirect, material, wo, u.bsdf_lobe, u.bsdf_direction) else {
+        return false;
+    };
+    path.throughput *= sample.weight;
+    if !(max_channel(path.throughput) > 0.0) {
+        return false;
+    }
+    path.depth += 1;
+    let roulette = &settings.roulette;
+    if roulette.mode != RouletteMode::Off && path.depth > roulette.start_depth {
+        let survival = match roulette.mode {
+            RouletteMode::Fixed => roulette.survival_probability,
+            _ => max_channel(path.throughput).min(0.95),
+        };
+        if u.roulette >= survival {
+            return false;
+        }
+        path.throughput /= survival;
+    }
+    path.came_from = if sample.delta {
+        Origin::Unweighted
+    } else {
+        Origin::Sampled { point: hit.point, pdf: sample.pdf, lights_sampled }
+    };
+    path.ray_origin = offset_ray_origin(hit.point, hit.point_error, hit.normal, sample.wi);
+    path.ray_direction = sample.wi;
+    true
+}
