@@ -51,6 +51,32 @@ impl ShearedRay {
     }
 }
 
+impl ShearedRay {
+    /// The axes that the shear maps to x, y and z (z the direction's dominant one), in the
+    /// order the scalar test uses them.
+    #[inline]
+    #[must_use]
+    pub fn axes(&self) -> [usize; 3] {
+        let axis_z = usize::from(self.axis_z);
+        [(axis_z + 1) % 3, (axis_z + 2) % 3, axis_z]
+    }
+
+    /// The shear factors: x and y lose `shear_x` and `shear_y` times z, and z is scaled by
+    /// `shear_z`.
+    #[inline]
+    #[must_use]
+    pub fn shear(&self) -> (f32, f32, f32) {
+        (self.shear_x, self.shear_y, self.shear_z)
+    }
+
+    /// The ray's origin.
+    #[inline]
+    #[must_use]
+    pub fn origin(&self) -> [f32; 3] {
+        self.origin.to_array()
+    }
+}
+
 /// A triangle's three vertices, packed (36 bytes, not 48 as three `Vec3A`): the BVH stores one
 /// per slot, and on large meshes loading them is the traversal's largest single cost.
 #[derive(Clone, Copy, Debug)]

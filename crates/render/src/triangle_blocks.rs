@@ -1,0 +1,253 @@
+//! Small scenes without a tree: every triangle is tested, eight at a time, in vector registers.
+//!
+//! A scene of a few dozen triangles (the Cornell box has 36) gains little from a BVH: a ray
+//! still tests about four triangles and visits a node or two, and the bookkeeping of the
+//! traversal (stack, ordering, the node test) costs more than the tests themselves. Here the
+//! triangles sit structure-of-arrays in blocks of eight, and one pass over a block computes the
+//! watertight test's edge functions and distance for all eight lanes at once (Embree's
+//! "SIMD across primitives"; Wald et al. 2014). Lanes that pass are confirmed, in order, by the
+//! scalar test of `triangle.rs`, so the hits are that test's, bit for bit: the lane pass does
+//! the same rounded operations in the same order and only keeps candidates, and every lane
+//! where an edge function is exactly zero (which the scalar test redoes in f64) is a candidate.
+//!
+//! Triangles are tested in scene order, so of two hits at exactly the same distance the lower
+//! index wins. `multiversion` compiles the pass for AVX-512, AVX2 and the baseline, as the
+//! traversal of `bvh_traversal.rs`.
+
+use glam::Vec3;
+use multiversion::multiversion;
+
+use crate::bvh::BvhHit;
+use crate::triangle::{ShearedRay, TriangleVertices};
+
+/// Triangles per block: one AVX2 register of f32.
+const LANES: usize = 8;
+
+/// The largest scene tested without a tree: above it the CWBVH is faster (docs/performance.md,
+/// section "Fast path, steps 3 and 4").
+pub const MAX_TRIANGLES: usize = 64;
+
+/// Eight triangles, structure of arrays: `coordinates[3 * vertex + axis][lane]`.
+#[derive(Clone, Copy, Debug)]
+struct Block {
+    coordinates: [[f32; LANES]; 9],
+    /// Lanes that hold a triangle (the last block may be partly empty).
+    occupied: u32,
+}
+
+/// The triangles of a small scene, in blocks of eight.
+#[derive(Clone, Debug)]
+pub struct TriangleBlocks {
+    blocks: Vec<Block>,
+    /// The same triangles for the scalar test that confirms a candidate lane.
+    triangles: Vec<TriangleVertices>,
+}
+
+impl TriangleBlocks {
+    /// The blocks of `triangles`, in their order.
+    #[must_use]
+    pub fn new(triangles: &[[Vec3; 3]]) -> Self {
+        let blocks = triangles
+            .chunks(LANES)
+            .map(|chunk| {
+                let mut coordinates = [[0.0; LANES]; 9];
+                for (lane, triangle) in chunk.iter().enumerate() {
+                    for (vertex, position) in triangle.iter().enumerate() {
+                        for axis in 0..3 {
+                            coordinates[3 * vertex + axis][lane] = position[axis];
+                        }
+                    }
+                }
+                Block { coordinates, occupied: (1 << chunk.len()) - 1 }
+            })
+            .collect();
+        Self { blocks, triangles: triangles.iter().map(|&vertices| TriangleVertices(vertices)).collect() }
+    }
+
+    /// The closest hit along `origin + t direction` for t in (0, `t_max`).
+    #[must_use]
+    pub fn closest_hit(&self, origin: Vec3, direction: Vec3, t_max: f32) -> Option<BvhHit> {
+        let ray = ShearedRay::new(origin, direction);
+        closest_hit(&self.blocks, &self.triangles, &ray, t_max)
+    }
+
+    /// True when something lies on `origin + t direction` for t in (0, `t_max`).
+    #[must_use]
+    pub fn occluded(&self, origin: Vec3, direction: Vec3, t_max: f32) -> bool {
+        let ray = ShearedRay::new(origin, direction);
+        occluded(&self.blocks, &self.triangles, &ray, t_max)
+    }
+
+    /// Bytes held by the blocks and the triangles.
+    #[must_use]
+    pub fn memory_bytes(&self) -> usize {
+        self.blocks.len() * std::mem::size_of::<Block>()
+            + self.triangles.len() * std::mem::size_of::<TriangleVertices>()
+    }
+}
+
+/// The closest hit among all blocks: candidates of each block confirmed by the scalar test.
+#[multiversion(targets(
+    "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
+    "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2"
+))]
+fn closest_hit(blocks: &[Block], triangles: &[TriangleVertices], ray: &ShearedRay, t_max: f32) -> Option<BvhHit> {
+    let mut t_max = t_max;
+    let mut closest = None;
+    for (index, block) in blocks.iter().enumerate() {
+        let mut candidates = candidate_lanes(block, ray, t_max);
+        while candidates != 0 {
+            let triangle = (index * LANES + candidates.trailing_zeros() as usize) as u32;
+            candidates &= candidates - 1;
+            if let Some(hit) = triangles[triangle as usize].intersect(ray, t_max) {
+                t_max = hit.t;
+                closest = Some(BvhHit { triangle, hit });
+            }
+        }
+    }
+    closest
+}
+
+/// True when any block holds a confirmed hit in (0, `t_max`).
+#[multiversion(targets(
+    "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
+    "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2"
+))]
+fn occluded(blocks: &[Block], triangles: &[TriangleVertices], ray: &ShearedRay, t_max: f32) -> bool {
+    blocks.iter().enumerate().any(|(index, block)| {
+        let mut candidates = candidate_lanes(block, ray, t_max);
+        while candidates != 0 {
+            let triangle = index * LANES + candidates.trailing_zeros() as usize;
+            candidates &= candidates - 1;
+            if triangles[triangle].intersect(ray, t_max).is_some() {
+                return true;
+            }
+        }
+        false
+    })
+}
+
+/// The lanes of `block` that the scalar watertight test may accept for t in (0, `t_max`).
+#[inline(always)]
+fn candidate_lanes(block: &Block, ray: &ShearedRay, t_max: f32) -> u32 {
+    let [x, y, z] = ray.axes();
+    let (shear_x, shear_y, shear_z) = ray.shear();
+    let origin = ray.origin();
+    let (origin_x, origin_y, origin_z) = (origin[x], origin[y], origin[z]);
+    // Each vertex's coordinates in the ray's axis order, chosen once per block.
+    let c = &block.coordinates;
+    let (a_x, a_y, a_z) = (&c[x], &c[y], &c[z]);
+    let (b_x, b_y, b_z) = (&c[3 + x], &c[3 + y], &c[3 + z]);
+    let (c_x, c_y, c_z) = (&c[6 + x], &c[6 + y], &c[6 + z]);
+    let mut lanes = 0u32;
+    // The scalar test's operations, lane by lane in one loop of plain arithmetic that the
+    // compiler vectorises: vertices relative to the origin, sheared, the three edge functions,
+    // the sign test, the determinant and the distance (no closures: they were not inlined).
+    for lane in 0..LANES {
+        let (az, bz, cz) = (a_z[lane] - origin_z, b_z[lane] - origin_z, c_z[lane] - origin_z);
+        let ax = (a_x[lane] - origin_x) - shear_x * az;
+        let ay = (a_y[lane] - origin_y) - shear_y * az;
+        let bx = (b_x[lane] - origin_x) - shear_x * bz;
+        let by = (b_y[lane] - origin_y) - shear_y * bz;
+        let cx = (c_x[lane] - origin_x) - shear_x * cz;
+        let cy = (c_y[lane] - origin_y) - shear_y * cz;
+        let u = cx * by - cy * bx;
+        let v = ax * cy - ay * cx;
+        let w = bx * ay - by * ax;
+        let redone_in_f64 = (u == 0.0) | (v == 0.0) | (w == 0.0);
+        let mixed_signs = ((u < 0.0) | (v < 0.0) | (w < 0.0)) & ((u > 0.0) | (v > 0.0) | (w > 0.0));
+        let determinant = u + v + w;
+        let t = (u * (shear_z * az) + v * (shear_z * bz) + w * (shear_z * cz)) / determinant;
+        let inside = !mixed_signs & (determinant != 0.0) & (t > 0.0) & (t < t_max);
+        lanes |= u32::from(redone_in_f64 | inside) << lane;
+    }
+    lanes & block.occupied
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::triangle::TriangleHit;
+
+    /// Triangles of a unit box's six faces, and a few loose ones.
+    fn scene() -> Vec<[Vec3; 3]> {
+        let mut triangles = Vec::new();
+        for axis in 0..3 {
+            for side in [-1.0f32, 1.0] {
+                let corner = |a: f32, b: f32| {
+                    let mut point = [0.0; 3];
+                    point[axis] = side;
+                    point[(axis + 1) % 3] = a;
+                    point[(axis + 2) % 3] = b;
+                    Vec3::from(point)
+                };
+                triangles.push([corner(-1.0, -1.0), corner(1.0, -1.0), corner(1.0, 1.0)]);
+                triangles.push([corner(-1.0, -1.0), corner(1.0, 1.0), corner(-1.0, 1.0)]);
+            }
+        }
+        triangles.push([Vec3::new(-0.5, -0.5, 0.0), Vec3::new(0.5, -0.5, 0.1), Vec3::new(0.0, 0.5, -0.1)]);
+        triangles.push([Vec3::new(0.2, 0.1, 0.3), Vec3::new(0.6, 0.1, 0.3), Vec3::new(0.2, 0.7, 0.3)]);
+        triangles.push([Vec3::ZERO, Vec3::X, Vec3::X * 2.0]);
+        triangles
+    }
+
+    #[test]
+    fn blocks_find_what_the_scalar_test_of_every_triangle_finds() {
+        let triangles = scene();
+        let blocks = TriangleBlocks::new(&triangles);
+        let mut hits = 0;
+        for i in 0..20_000u32 {
+            let f = i as f32;
+            let origin = Vec3::new(0.9 * (f * 0.37).sin(), 0.9 * (f * 0.73).cos(), 0.9 * (f * 0.11).sin());
+            // Directions include exact axes and diagonals, whose edge functions meet zero.
+            let direction = match i % 4 {
+                0 => Vec3::new((f * 1.3).cos(), (f * 0.7).sin(), (f * 2.1).cos()),
+                1 => Vec3::AXES[(i as usize / 4) % 3] * if i % 8 < 4 { 1.0 } else { -1.0 },
+                2 => Vec3::new(1.0, 1.0, (i % 3) as f32 - 1.0),
+                _ => Vec3::new(-(f * 0.3).sin(), 0.25, (f * 0.9).cos()),
+            };
+            let t_max = if i % 5 == 0 { 0.5 } else { f32::INFINITY };
+            let ray = ShearedRay::new(origin, direction);
+            let mut expected: Option<(u32, TriangleHit)> = None;
+            for (index, triangle) in triangles.iter().enumerate() {
+                let limit = expected.map_or(t_max, |(_, hit)| hit.t);
+                if let Some(hit) = TriangleVertices(*triangle).intersect(&ray, limit) {
+                    expected = Some((index as u32, hit));
+                }
+            }
+            let found = blocks.closest_hit(origin, direction, t_max);
+            assert_eq!(found.map(|hit| (hit.triangle, hit.hit)), expected, "ray {i}");
+            assert_eq!(blocks.occluded(origin, direction, t_max), expected.is_some(), "ray {i}");
+            hits += u32::from(expected.is_some());
+        }
+        // Rays from inside the closed box always hit it unless t_max stops them.
+        assert!(hits > 16_000, "{hits} of 20 000 rays hit");
+    }
+
+    #[test]
+    fn rays_through_a_shared_edge_never_slip_through_the_blocks() {
+        let corners = [
+            Vec3::new(-1.0, -1.0, 0.0),
+            Vec3::new(1.0, -1.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(-1.0, 1.0, 0.0),
+        ];
+        let blocks = TriangleBlocks::new(&[[corners[0], corners[1], corners[2]], [corners[0], corners[2], corners[3]]]);
+        for i in 0..20_000 {
+            let s = -0.999 + 1.998 * (i as f32 / 20_000.0);
+            let target = Vec3::new(s, s, 0.0);
+            let origin = Vec3::new(0.37 * (i as f32).sin(), 0.61 * (i as f32 * 1.3).cos(), 1.0 + (i % 7) as f32);
+            assert!(blocks.closest_hit(origin, target - origin, f32::INFINITY).is_some(), "ray {i} slipped through");
+            assert!(blocks.occluded(origin, target - origin, f32::INFINITY), "ray {i} slipped through");
+        }
+    }
+
+    #[test]
+    fn empty_lanes_of_the_last_block_are_never_candidates() {
+        let blocks = TriangleBlocks::new(&scene()[..3]);
+        assert_eq!(blocks.blocks[0].occupied, 0b111);
+        // An all-zero lane has edge functions exactly 0, which would make it a candidate.
+        let ray = ShearedRay::new(Vec3::new(0.0, 0.0, 5.0), -Vec3::Z);
+        assert_eq!(candidate_lanes(&blocks.blocks[0], &ray, f32::INFINITY) & !0b111, 0);
+    }
+}
