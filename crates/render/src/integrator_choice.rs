@@ -1,6 +1,7 @@
 //! Which implementation of the path tracer renders: the readable reference, or the wavefront
-//! that traces a batch of paths stage by stage. Both estimate the same integral with the same
-//! numbers; the fast one is tested against the reference (`tests/wavefront.rs`).
+//! that traces a batch of paths stage by stage. Both give the same samples, bit for bit
+//! (`tests/wavefront.rs`); the wavefront is the default because it is the faster
+//! (docs/performance.md, "Fast path, steps 3 and 4").
 
 /// Which implementation traces the camera paths.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -8,10 +9,10 @@
 #[serde(rename_all = "lowercase")]
 pub enum Integrator {
     /// `trace_path`: one path at a time, written as the lecture's pseudo-code.
-    #[default]
     Reference,
     /// The wavefront: a batch of paths per thread, advanced one stage (closest hit, shading,
-    /// shadow rays) at a time over the whole batch.
+    /// shadow rays) at a time over the whole batch; same samples, less time.
+    #[default]
     Fast,
 }
 
