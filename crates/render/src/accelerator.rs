@@ -20,10 +20,12 @@ impl Accelerator {
     /// The faster structure for `triangles` (at least one).
     #[must_use]
     pub fn build(triangles: &[[Vec3; 3]]) -> Self {
+        let bvh = Bvh::build(triangles);
         if triangles.len() <= triangle_blocks::MAX_TRIANGLES {
-            Self::Blocks(TriangleBlocks::new(triangles))
+            // The tree's leaf order keeps the triangles of a block together.
+            Self::Blocks(TriangleBlocks::new(triangles, bvh.leaf_order()))
         } else {
-            Self::Bvh(Bvh::build(triangles))
+            Self::Bvh(bvh)
         }
     }
 

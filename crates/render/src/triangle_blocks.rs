@@ -10,22 +10,25 @@
 //! the same rounded operations in the same order and only keeps candidates, and every lane
 //! where an edge function is exactly zero (which the scalar test redoes in f64) is a candidate.
 //!
-//! Triangles are tested in scene order, so of two hits at exactly the same distance the lower
-//! index wins. `multiversion` compiles the pass for AVX-512, AVX2 and the baseline, as the
-//! traversal of `bvh_traversal.rs`.
+//! The blocks are filled in the CWBVH's leaf order, so that a block's triangles lie together, and
+//! each block's bounding box is tested first (one eight-lane slab test for all the boxes): a
+//! closest-hit query visits the blocks it enters nearest first and stops at the first entered
+//! beyond its closest hit. `multiversion` compiles both passes for AVX-512, AVX2 and the
+//! baseline, as the traversal of `bvh_traversal.rs`.
 
 use glam::Vec3;
 use multiversion::multiversion;
 
 use crate::bvh::BvhHit;
+use crate::offset::gamma;
 use crate::triangle::{ShearedRay, TriangleVertices};
 
 /// Triangles per block: one AVX2 register of f32.
 const LANES: usize = 8;
 
 /// The largest scene tested without a tree: above it the CWBVH is faster (docs/performance.md,
-/// section "Fast path, steps 3 and 4").
-pub const MAX_TRIANGLES: usize = 64;
+/// section "Fast path, steps 3 and 4"). Its eight blocks' boxes fill one eight-lane slab test.
+pub const MAX_TRIANGLES: usize = LANES * LANES;
 
 /// Eight triangles, structure of arrays: `coordinates[3 * vertex + axis][lane]`.
 #[derive(Clone, Copy, Debug)]
@@ -35,96 +38,182 @@ struct Block {
     occupied: u32,
 }
 
-/// The triangles of a small scene, in blocks of eight.
+/// The bounding boxes of up to eight blocks, structure of arrays: `min[axis][block]`.
+#[derive(Clone, Copy, Debug)]
+struct BlockBounds {
+    min: [[f32; LANES]; 3],
+    max: [[f32; LANES]; 3],
+    /// Blocks that exist.
+    occupied: u32,
+}
+
+/// The triangles of a small scene, in blocks of eight that lie close together.
 #[derive(Clone, Debug)]
 pub struct TriangleBlocks {
     blocks: Vec<Block>,
-    /// The same triangles for the scalar test that confirms a candidate lane.
+    bounds: BlockBounds,
+    /// The triangles in block order, for the scalar test that confirms a candidate lane.
     triangles: Vec<TriangleVertices>,
+    /// The scene's index of each triangle in block order.
+    triangle_ids: Vec<u32>,
 }
 
 impl TriangleBlocks {
-    /// The blocks of `triangles`, in their order.
+    /// The blocks of `triangles` (at most [`MAX_TRIANGLES`]), filled in the order `order` (a
+    /// permutation of their indices, such as a BVH's leaf order, so that a block's triangles lie
+    /// close together and its box is small).
     #[must_use]
-    pub fn new(triangles: &[[Vec3; 3]]) -> Self {
-        let blocks = triangles
+    pub fn new(triangles: &[[Vec3; 3]], order: &[u32]) -> Self {
+        assert!(triangles.len() <= MAX_TRIANGLES && order.len() == triangles.len(), "at most 64 triangles, each once");
+        let ordered: Vec<[Vec3; 3]> = order.iter().map(|&id| triangles[id as usize]).collect();
+        let mut bounds =
+            BlockBounds { min: [[f32::INFINITY; LANES]; 3], max: [[f32::NEG_INFINITY; LANES]; 3], occupied: 0 };
+        let blocks = ordered
             .chunks(LANES)
-            .map(|chunk| {
+            .enumerate()
+            .map(|(index, chunk)| {
                 let mut coordinates = [[0.0; LANES]; 9];
                 for (lane, triangle) in chunk.iter().enumerate() {
                     for (vertex, position) in triangle.iter().enumerate() {
                         for axis in 0..3 {
                             coordinates[3 * vertex + axis][lane] = position[axis];
+                            bounds.min[axis][index] = bounds.min[axis][index].min(position[axis]);
+                            bounds.max[axis][index] = bounds.max[axis][index].max(position[axis]);
                         }
                     }
                 }
+                bounds.occupied |= 1 << index;
                 Block { coordinates, occupied: (1 << chunk.len()) - 1 }
             })
             .collect();
-        Self { blocks, triangles: triangles.iter().map(|&vertices| TriangleVertices(vertices)).collect() }
+        Self {
+            blocks,
+            bounds,
+            triangles: ordered.into_iter().map(TriangleVertices).collect(),
+            triangle_ids: order.to_vec(),
+        }
     }
 
     /// The closest hit along `origin + t direction` for t in (0, `t_max`).
     #[must_use]
     pub fn closest_hit(&self, origin: Vec3, direction: Vec3, t_max: f32) -> Option<BvhHit> {
         let ray = ShearedRay::new(origin, direction);
-        closest_hit(&self.blocks, &self.triangles, &ray, t_max)
+        let (slot, hit) = closest_hit(self, &ray, origin, direction, t_max)?;
+        Some(BvhHit { triangle: self.triangle_ids[slot], hit })
     }
 
     /// True when something lies on `origin + t direction` for t in (0, `t_max`).
     #[must_use]
     pub fn occluded(&self, origin: Vec3, direction: Vec3, t_max: f32) -> bool {
         let ray = ShearedRay::new(origin, direction);
-        occluded(&self.blocks, &self.triangles, &ray, t_max)
+        occluded(self, &ray, origin, direction, t_max)
     }
 
-    /// Bytes held by the blocks and the triangles.
+    /// Bytes held by the blocks, their boxes and the triangles.
     #[must_use]
     pub fn memory_bytes(&self) -> usize {
         self.blocks.len() * std::mem::size_of::<Block>()
-            + self.triangles.len() * std::mem::size_of::<TriangleVertices>()
+            + std::mem::size_of::<BlockBounds>()
+            + self.triangles.len() * (std::mem::size_of::<TriangleVertices>() + 4)
     }
 }
 
-/// The closest hit among all blocks: candidates of each block confirmed by the scalar test.
+/// The closest hit, as a slot in block order: the blocks whose boxes the ray enters, nearest
+/// entry first, each block's candidates confirmed by the scalar test; a block entered beyond the
+/// closest hit so far is skipped.
 #[multiversion(targets(
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2"
 ))]
-fn closest_hit(blocks: &[Block], triangles: &[TriangleVertices], ray: &ShearedRay, t_max: f32) -> Option<BvhHit> {
+fn closest_hit(
+    blocks: &TriangleBlocks,
+    ray: &ShearedRay,
+    origin: Vec3,
+    direction: Vec3,
+    t_max: f32,
+) -> Option<(usize, crate::triangle::TriangleHit)> {
+    let (mut entered, t_entry) = blocks_entered(&blocks.bounds, origin, direction, t_max);
     let mut t_max = t_max;
     let mut closest = None;
-    for (index, block) in blocks.iter().enumerate() {
-        let mut candidates = candidate_lanes(block, ray, t_max);
+    while entered != 0 {
+        // The nearest remaining entry (at most eight blocks: a scan is enough).
+        let mut nearest = entered.trailing_zeros() as usize;
+        let mut rest = entered & (entered - 1);
+        while rest != 0 {
+            let block = rest.trailing_zeros() as usize;
+            if t_entry[block] < t_entry[nearest] {
+                nearest = block;
+            }
+            rest &= rest - 1;
+        }
+        entered &= !(1 << nearest);
+        // The entry distance may be high by its rounding error (as the far one is low).
+        if t_entry[nearest] > t_max * SLAB_WIDENING {
+            break;
+        }
+        let mut candidates = candidate_lanes(&blocks.blocks[nearest], ray, t_max);
         while candidates != 0 {
-            let triangle = (index * LANES + candidates.trailing_zeros() as usize) as u32;
+            let slot = nearest * LANES + candidates.trailing_zeros() as usize;
             candidates &= candidates - 1;
-            if let Some(hit) = triangles[triangle as usize].intersect(ray, t_max) {
+            if let Some(hit) = blocks.triangles[slot].intersect(ray, t_max) {
                 t_max = hit.t;
-                closest = Some(BvhHit { triangle, hit });
+                closest = Some((slot, hit));
             }
         }
     }
     closest
 }
 
-/// True when any block holds a confirmed hit in (0, `t_max`).
+/// True when a block the ray enters holds a confirmed hit in (0, `t_max`).
 #[multiversion(targets(
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2"
 ))]
-fn occluded(blocks: &[Block], triangles: &[TriangleVertices], ray: &ShearedRay, t_max: f32) -> bool {
-    blocks.iter().enumerate().any(|(index, block)| {
-        let mut candidates = candidate_lanes(block, ray, t_max);
+fn occluded(blocks: &TriangleBlocks, ray: &ShearedRay, origin: Vec3, direction: Vec3, t_max: f32) -> bool {
+    let (mut entered, _) = blocks_entered(&blocks.bounds, origin, direction, t_max);
+    while entered != 0 {
+        let block = entered.trailing_zeros() as usize;
+        entered &= entered - 1;
+        let mut candidates = candidate_lanes(&blocks.blocks[block], ray, t_max);
         while candidates != 0 {
-            let triangle = index * LANES + candidates.trailing_zeros() as usize;
+            let slot = block * LANES + candidates.trailing_zeros() as usize;
             candidates &= candidates - 1;
-            if triangles[triangle].intersect(ray, t_max).is_some() {
+            if blocks.triangles[slot].intersect(ray, t_max).is_some() {
                 return true;
             }
         }
-        false
-    })
+    }
+    false
+}
+
+/// 1 + 2 gamma(3): a slab distance (b - o) / d computed as (b - o) * (1 / d) is within gamma(3)
+/// of the exact one, so the far distance widened by this factor is never below the true one
+/// (pbrt-v4, section 6.8.2: the box's planes are exact floats here, the vertices' own extremes).
+const SLAB_WIDENING: f32 = 1.0 + 2.0 * gamma(3);
+
+/// The blocks whose boxes the ray meets in [0, `t_max`], as a mask, and where it enters each.
+#[inline(always)]
+fn blocks_entered(bounds: &BlockBounds, origin: Vec3, direction: Vec3, t_max: f32) -> (u32, [f32; LANES]) {
+    // A zero component gets a huge but finite inverse, so that (b - o) * inverse is never
+    // 0 * infinity: the slab then holds the ray if the origin lies within it, and no t otherwise.
+    let inverse =
+        direction.to_array().map(|d| if d.abs() > f32::MIN_POSITIVE { 1.0 / d } else { 1.0 / f32::MIN_POSITIVE });
+    let origin = origin.to_array();
+    let mut entries = [0.0; LANES];
+    let mut entered = 0u32;
+    for block in 0..LANES {
+        let mut t_near = 0.0f32;
+        let mut t_far = t_max;
+        for axis in 0..3 {
+            let t0 = (bounds.min[axis][block] - origin[axis]) * inverse[axis];
+            let t1 = (bounds.max[axis][block] - origin[axis]) * inverse[axis];
+            t_near = t_near.max(t0.min(t1));
+            t_far = t_far.min(t0.max(t1) * SLAB_WIDENING);
+        }
+        entries[block] = t_near;
+        entered |= u32::from(t_near <= t_far) << block;
+    }
+    (entered & bounds.occupied, entries)
 }
 
 /// The lanes of `block` that the scalar watertight test may accept for t in (0, `t_max`).
@@ -188,13 +277,31 @@ mod tests {
         triangles.push([Vec3::new(-0.5, -0.5, 0.0), Vec3::new(0.5, -0.5, 0.1), Vec3::new(0.0, 0.5, -0.1)]);
         triangles.push([Vec3::new(0.2, 0.1, 0.3), Vec3::new(0.6, 0.1, 0.3), Vec3::new(0.2, 0.7, 0.3)]);
         triangles.push([Vec3::ZERO, Vec3::X, Vec3::X * 2.0]);
+        // Small triangles scattered inside, so that most blocks' boxes are small.
+        for k in 0..45 {
+            let f = k as f32;
+            let center = Vec3::new((f * 2.3).sin(), (f * 1.7).cos(), (f * 0.9).sin()) * 0.8;
+            let size = 0.05 + 0.1 * (f * 3.1).sin().abs();
+            triangles.push([center, center + Vec3::new(size, 0.0, 0.3 * size), center + Vec3::new(0.0, size, -size)]);
+        }
         triangles
+    }
+
+    /// The scene's indices, shuffled (the order a tree's leaves would give is another
+    /// permutation).
+    fn shuffled_order(count: usize) -> Vec<u32> {
+        let mut order: Vec<u32> = (0..count as u32).collect();
+        for index in (1..count).rev() {
+            order.swap(index, (index * 7 + 3) % (index + 1));
+        }
+        order
     }
 
     #[test]
     fn blocks_find_what_the_scalar_test_of_every_triangle_finds() {
         let triangles = scene();
-        let blocks = TriangleBlocks::new(&triangles);
+        assert!(triangles.len() > 56 && triangles.len() <= MAX_TRIANGLES, "eight blocks");
+        let blocks = TriangleBlocks::new(&triangles, &shuffled_order(triangles.len()));
         let mut hits = 0;
         for i in 0..20_000u32 {
             let f = i as f32;
@@ -215,8 +322,14 @@ mod tests {
                     expected = Some((index as u32, hit));
                 }
             }
+            // The same distance, and a triangle that the scalar test hits there (of two hit at
+            // exactly the same distance, either may be reported).
             let found = blocks.closest_hit(origin, direction, t_max);
-            assert_eq!(found.map(|hit| (hit.triangle, hit.hit)), expected, "ray {i}");
+            assert_eq!(found.map(|hit| hit.hit.t.to_bits()), expected.map(|(_, hit)| hit.t.to_bits()), "ray {i}");
+            if let Some(found) = found {
+                let again = TriangleVertices(triangles[found.triangle as usize]).intersect(&ray, t_max);
+                assert_eq!(again, Some(found.hit), "ray {i}: triangle {}", found.triangle);
+            }
             assert_eq!(blocks.occluded(origin, direction, t_max), expected.is_some(), "ray {i}");
             hits += u32::from(expected.is_some());
         }
@@ -232,7 +345,8 @@ mod tests {
             Vec3::new(1.0, 1.0, 0.0),
             Vec3::new(-1.0, 1.0, 0.0),
         ];
-        let blocks = TriangleBlocks::new(&[[corners[0], corners[1], corners[2]], [corners[0], corners[2], corners[3]]]);
+        let blocks =
+            TriangleBlocks::new(&[[corners[0], corners[1], corners[2]], [corners[0], corners[2], corners[3]]], &[1, 0]);
         for i in 0..20_000 {
             let s = -0.999 + 1.998 * (i as f32 / 20_000.0);
             let target = Vec3::new(s, s, 0.0);
@@ -244,7 +358,7 @@ mod tests {
 
     #[test]
     fn empty_lanes_of_the_last_block_are_never_candidates() {
-        let blocks = TriangleBlocks::new(&scene()[..3]);
+        let blocks = TriangleBlocks::new(&scene()[..3], &[0, 1, 2]);
         assert_eq!(blocks.blocks[0].occupied, 0b111);
         // An all-zero lane has edge functions exactly 0, which would make it a candidate.
         let ray = ShearedRay::new(Vec3::new(0.0, 0.0, 5.0), -Vec3::Z);
