@@ -9,6 +9,7 @@ use clap::Args;
 use pathlab_render::camera::CameraSpec;
 use pathlab_render::environment_choice::{EnvironmentChoice, EnvironmentSource};
 use pathlab_render::heuristic::Heuristic;
+use pathlab_render::integrator_choice::Integrator;
 use pathlab_render::material::GgxSampling;
 use pathlab_render::sampler::Sampler;
 use pathlab_render::scene_file::{load_scene, LoadedScene};
@@ -107,6 +108,13 @@ pub struct EstimatorArgs {
     /// leaves the error unestimated. The sample count should be a multiple of it [default: 4].
     #[arg(long)]
     pub replicas: Option<u32>,
+    /// Which implementation of the path tracer renders: `reference`, the readable `trace_path`
+    /// that follows one path at a time, or `fast`, the wavefront, which advances a batch of paths
+    /// stage by stage to render faster. Both give the same estimate (the fast one is tested
+    /// against the reference): the choice changes the speed, not the image a render converges to
+    /// [default: reference].
+    #[arg(long, value_enum)]
+    pub integrator: Option<Integrator>,
     /// Seed of the counter-based sampler [default: 0].
     #[arg(long)]
     pub seed: Option<u64>,
@@ -205,6 +213,7 @@ impl EstimatorArgs {
             ggx_sampling: self.ggx_sampling,
             sampler: self.sampler,
             replicas: self.replicas,
+            integrator: self.integrator,
             seed: self.seed,
             ..SettingsPatch::default()
         }

@@ -162,6 +162,7 @@ fn option_sections(help: &str) -> Vec<(String, String)> {
 #[test]
 fn help_explains_the_strategies() {
     use pathlab_render::heuristic::Heuristic;
+    use pathlab_render::integrator_choice::Integrator;
     use pathlab_render::strategy::{DirectStrategy, IndirectStrategy, LightPick, RouletteMode};
     let output = pathlab(&["render", "--help"]);
     let help = String::from_utf8_lossy(&output.stdout);
@@ -169,12 +170,13 @@ fn help_explains_the_strategies() {
     let sections = option_sections(&help);
     // Each flag's own section lists each of its values with an explanation: "- light: ...".
     // Searching the whole text for "light" would also match --light-pick.
-    let flags: [(&str, Vec<&str>); 5] = [
+    let flags: [(&str, Vec<&str>); 6] = [
         ("--direct", DirectStrategy::ALL.iter().map(|value| value.name()).collect()),
         ("--indirect", IndirectStrategy::ALL.iter().map(|value| value.name()).collect()),
         ("--heuristic", Heuristic::ALL.iter().map(|value| value.name()).collect()),
         ("--light-pick", LightPick::ALL.iter().map(|value| value.name()).collect()),
         ("--rr", RouletteMode::ALL.iter().map(|value| value.name()).collect()),
+        ("--integrator", Integrator::ALL.iter().map(|value| value.name()).collect()),
     ];
     for (flag, values) in flags {
         let (_, text) = sections
@@ -191,6 +193,18 @@ fn help_explains_the_strategies() {
     }
     for flag in ["--beta", "--cutoff-alpha", "--max-depth", "--rr-depth", "--rr-prob", "--seed", "--spp"] {
         assert!(sections.iter().any(|(name, _)| name == flag), "render --help lacks {flag}");
+    }
+    // The integrator's help says that the choice does not change the estimate, and names the
+    // renderer's own default.
+    let (_, integrator) = sections.iter().find(|(name, _)| name == "--integrator").expect("--integrator");
+    let integrator = integrator.split_whitespace().collect::<Vec<_>>().join(" ");
+    assert!(integrator.contains("same estimate"), "{integrator}");
+    assert!(integrator.contains(&format!("[default: {}]", Integrator::default().name())), "{integrator}");
+    // Every subcommand that takes the estimator's flags offers it.
+    for command in ["report", "bench"] {
+        let output = pathlab(&[command, "--help"]);
+        let help = String::from_utf8_lossy(&output.stdout);
+        assert!(option_sections(&help).iter().any(|(name, _)| name == "--integrator"), "{command} --help: {help}");
     }
 }
 

@@ -8,6 +8,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use common::{pathlab, workspace};
+use pathlab_render::integrator_choice::Integrator;
 use pathlab_render::scene_file::load_scene;
 use pathlab_render::settings::{RenderSettings, SettingsPatch};
 
@@ -30,6 +31,11 @@ fn scene_with(dir: &Path, render: &str) -> PathBuf {
     path
 }
 
+/// The integrator that is not the default, whichever the default is.
+fn other_integrator() -> Integrator {
+    Integrator::ALL.into_iter().find(|&integrator| integrator != Integrator::default()).expect("two integrators")
+}
+
 /// The `settings` and `config` that `pathlab render` wrote for `arguments`.
 fn rendered_settings(dir: &Path, arguments: &[&str]) -> (RenderSettings, String, String) {
     let out = dir.join("out.exr");
@@ -49,9 +55,13 @@ fn rendered_settings(dir: &Path, arguments: &[&str]) -> (RenderSettings, String,
 #[test]
 fn the_command_line_resolves_a_scene_file_as_the_renderer_does() {
     let dir = folder("agree");
+    let other = other_integrator();
     let scene = scene_with(
         &dir,
-        "spp = 1\nmax_depth = 5\nheuristic = \"cutoff\"\ncutoff_alpha = 0.25\nrr_prob = 0.5\nseed = 3",
+        &format!(
+            "spp = 1\nmax_depth = 5\nheuristic = \"cutoff\"\ncutoff_alpha = 0.25\nrr_prob = 0.5\nseed = 3\nintegrator = \"{}\"",
+            other.name()
+        ),
     );
     let loaded = load_scene(&scene).expect("the scene loads");
 
@@ -61,17 +71,22 @@ fn the_command_line_resolves_a_scene_file_as_the_renderer_does() {
     assert_eq!(expected.seed, 3);
     assert_eq!(label, expected.settings.label());
     assert!(label.contains("max-depth=5") && label.contains("rr=fixed") && label.contains("rr-prob=0.5"), "{label}");
+    assert_eq!(settings.integrator, other, "the file's integrator");
+    assert!(label.ends_with(&format!(",integrator={}", other.name())), "{label}");
 
     // Flags over the file, as a patch over the file's.
-    let flags = ["--heuristic", "power", "--beta", "3", "--rr", "throughput"];
+    let builtin = Integrator::default().name();
+    let flags = ["--heuristic", "power", "--beta", "3", "--rr", "throughput", "--integrator", builtin];
     let mut arguments = vec![scene.to_str().expect("utf-8")];
     arguments.extend(flags);
     let (settings, _, _) = rendered_settings(&dir, &arguments);
-    let over: SettingsPatch = "heuristic=power,beta=3,rr=throughput".parse().expect("valid");
+    let over: SettingsPatch =
+        format!("heuristic=power,beta=3,rr=throughput,integrator={builtin}").parse().expect("valid");
     let (expected, _) = loaded.settings(&over).expect("valid");
     assert_eq!(settings, expected.settings);
     assert_eq!(settings.mis.beta, 3.0);
     assert_eq!(settings.max_depth, 5, "the file's depth stays under other flags");
+    assert_eq!(settings.integrator, Integrator::default(), "--integrator over the file's");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -117,9 +132,10 @@ fn an_invalid_scene_file_value_is_the_renderers_error_with_file_and_line() {
 }
 
 #[test]
-fn report_configs_keep_their_seed() {
+fn report_configs_keep_their_seed_and_integrator() {
     let dir = folder("report");
     let scene = scene_with(&dir, "max_depth = 3");
+    let other = format!("integrator={}", other_integrator().name());
     let reference = dir.join("reference.exr");
     let output =
         pathlab(&["render", scene.to_str().expect("utf-8"), "--spp", "4", "--out", reference.to_str().expect("utf-8")]);
@@ -136,6 +152,8 @@ fn report_configs_keep_their_seed() {
         "direct=light",
         "--config",
         "direct=light,seed=9",
+        "--config",
+        &format!("direct=light,{other}"),
         "--out-dir",
         out_dir.to_str().expect("utf-8"),
     ]);
@@ -146,8 +164,9 @@ fn report_configs_keep_their_seed() {
     assert_eq!(
         labels.into_iter().collect::<Vec<_>>(),
         [
-            "direct=light,indirect=brdf,light-pick=power,max-depth=3",
-            "direct=light,indirect=brdf,light-pick=power,max-depth=3,seed=9"
+            "direct=light,indirect=brdf,light-pick=power,max-depth=3".to_string(),
+            format!("direct=light,indirect=brdf,light-pick=power,max-depth=3,{other}"),
+            "direct=light,indirect=brdf,light-pick=power,max-depth=3,seed=9".to_string()
         ],
         "{csv}"
     );

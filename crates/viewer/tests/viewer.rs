@@ -9,6 +9,7 @@ use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 use pathlab_render::environment_choice::{EnvironmentChoice, EnvironmentSource};
 use pathlab_render::film::Film;
+use pathlab_render::integrator_choice::Integrator;
 use pathlab_render::render::RenderJob;
 use pathlab_render::scene_file::load_scene;
 use pathlab_render::settings::RenderSettings;
@@ -115,6 +116,39 @@ fn choosing_a_strategy_in_the_ui_restarts_the_worker_with_it() {
         film.estimated_rmse(),
         "the viewer's film is a fresh direct=light film"
     );
+}
+
+#[test]
+fn choosing_the_integrator_in_the_ui_restarts_the_worker_with_it() {
+    let builtin = Integrator::default();
+    let other = Integrator::ALL.into_iter().find(|&integrator| integrator != builtin).expect("two integrators");
+    let mut harness = harness(ViewerOptions {
+        scene: Some(cornell_box()),
+        size: Some(SIZE),
+        target_spp: 2,
+        ..ViewerOptions::default()
+    });
+    step_until(&mut harness, "2 spp with the default integrator", |app| finished(app, 2));
+    let before =
+        harness.state().snapshot().map(|snapshot| (snapshot.restarts, snapshot.curves.len())).expect("a snapshot");
+    assert_eq!(harness.state().snapshot().map(|snapshot| snapshot.halves[0].settings.integrator), Some(builtin));
+    // The menu shows the running integrator; opened, it offers every one.
+    harness.get_by_value(builtin.name()).click();
+    harness.run_steps(2);
+    for integrator in Integrator::ALL {
+        assert!(harness.query_all_by_label(integrator.name()).next().is_some(), "the menu offers {integrator:?}");
+    }
+    harness.get_by_label(other.name()).click();
+    step_until(&mut harness, "the worker runs the other integrator", |app| {
+        app.snapshot().is_some_and(|snapshot| snapshot.halves[0].settings.integrator == other)
+    });
+    let snapshot = harness.state().snapshot().expect("a snapshot").clone();
+    assert!(snapshot.restarts > before.0, "the worker restarted");
+    assert_eq!(snapshot.curves.len(), before.1 + 1, "the other integrator gets its own curve");
+    let label = &snapshot.halves[0].label;
+    assert!(label.ends_with(&format!(",integrator={}", other.name())), "{label}");
+    step_until(&mut harness, "2 spp with the other integrator", |app| finished(app, 2));
+    assert!(harness.query_by_value(other.name()).is_some(), "the menu shows the new integrator");
 }
 
 #[test]

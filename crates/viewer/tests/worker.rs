@@ -232,8 +232,10 @@ fn cornell_with(name: &str, render: &str) -> PathBuf {
 
 #[test]
 fn the_worker_resolves_a_scene_file_as_the_renderer_and_the_command_line_do() {
-    let path =
-        cornell_with("agree", "max_depth = 5\nheuristic = \"cutoff\"\ncutoff_alpha = 0.25\nrr_prob = 0.5\nseed = 3");
+    let path = cornell_with(
+        "agree",
+        "max_depth = 5\nheuristic = \"cutoff\"\ncutoff_alpha = 0.25\nrr_prob = 0.5\nseed = 3\nintegrator = \"fast\"",
+    );
     let loaded = pathlab_render::scene_file::load_scene(&path).expect("the scene loads");
     let (expected, _) = loaded.settings(&SettingsPatch::default()).expect("valid");
     let worker = WorkerHandle::spawn(1, 0).expect("the worker starts");
@@ -241,6 +243,7 @@ fn the_worker_resolves_a_scene_file_as_the_renderer_and_the_command_line_do() {
     worker.send(Command::OpenScene(SceneRequest { path: path.clone(), ..SceneRequest::default() }));
     let WorkerEvent::SceneLoaded(info) = next_event(&worker) else { panic!("the scene loads") };
     assert_eq!(info.settings, expected.settings);
+    assert_eq!(info.settings.integrator, pathlab_render::integrator_choice::Integrator::Fast, "the file's integrator");
     assert_eq!(info.seed, 3);
     assert_eq!(info.settings_b, expected.settings.counterpart(loaded.scene.summary()));
 

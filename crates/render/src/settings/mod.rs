@@ -106,7 +106,9 @@ pub struct RenderSettings {
     /// error of stratified and low-discrepancy samples (the independent sampler needs none).
     #[serde(default = "default_replicas")]
     pub replicas: u32,
-    /// Which implementation of the path tracer renders (the estimate is the same).
+    /// Which implementation of the path tracer renders: the reference `trace_path` or the
+    /// wavefront. Both give the same estimate (the same expected value; the wavefront is tested
+    /// against the reference), so the choice changes the speed, not what the image converges to.
     #[serde(default)]
     pub integrator: Integrator,
 }
@@ -168,6 +170,8 @@ impl RenderSettings {
     /// words of the command line: the two strategies always, then every other setting that
     /// applies and differs from the default (depth and roulette included), so that two runs
     /// with different labels differ and [`SettingsPatch`] parses a label back into the settings.
+    /// The integrator is named too when it is not the default: both give the same estimate, but
+    /// a curve or a report row of each must still say which one ran.
     #[must_use]
     pub fn label(&self) -> String {
         let builtin = Self::default();
@@ -206,6 +210,9 @@ impl RenderSettings {
         }
         if !self.sampler.samples_are_independent() && self.replicas != builtin.replicas {
             label += &format!(",replicas={}", self.replicas);
+        }
+        if self.integrator != builtin.integrator {
+            label += &format!(",integrator={}", self.integrator.name());
         }
         label
     }

@@ -8,6 +8,7 @@ use std::str::FromStr;
 use crate::error::{Error, Result};
 use crate::film::ErrorEstimate;
 use crate::heuristic::{Heuristic, MisWeighting};
+use crate::integrator_choice::Integrator;
 use crate::material::GgxSampling;
 use crate::sampler::Sampler;
 use crate::shading::ShadingNormals;
@@ -16,7 +17,7 @@ use crate::strategy::{DirectStrategy, IndirectStrategy, LightPick, RouletteMode}
 use super::{check_beta, check_cutoff_alpha, check_survival_probability, RenderSettings, Roulette};
 
 /// The keys of a `key=value` list, in the words of the command line (`_` is accepted for `-`).
-pub const KEYS: [&str; 17] = [
+pub const KEYS: [&str; 18] = [
     "direct",
     "indirect",
     "heuristic",
@@ -31,6 +32,7 @@ pub const KEYS: [&str; 17] = [
     "ggx-sampling",
     "sampler",
     "replicas",
+    "integrator",
     "seed",
     "spp",
     "exposure",
@@ -68,6 +70,8 @@ pub struct SettingsPatch {
     pub sampler: Option<Sampler>,
     /// Independently randomised replicas per pixel for the error estimate.
     pub replicas: Option<u32>,
+    /// Which implementation of the path tracer renders (both give the same estimate).
+    pub integrator: Option<Integrator>,
     /// Seed of the counter-based sampler.
     pub seed: Option<u64>,
     /// Samples per pixel.
@@ -109,6 +113,7 @@ impl SettingsPatch {
             ggx_sampling: over.ggx_sampling.or(self.ggx_sampling),
             sampler: over.sampler.or(self.sampler),
             replicas: over.replicas.or(self.replicas),
+            integrator: over.integrator.or(self.integrator),
             seed: over.seed.or(self.seed),
             spp: over.spp.or(self.spp),
             exposure: over.exposure.or(self.exposure),
@@ -149,7 +154,7 @@ impl SettingsPatch {
             ggx_sampling: self.ggx_sampling.unwrap_or(builtin.ggx_sampling),
             sampler: self.sampler.unwrap_or(builtin.sampler),
             replicas: self.replicas.unwrap_or(builtin.replicas),
-            integrator: builtin.integrator,
+            integrator: self.integrator.unwrap_or(builtin.integrator),
         };
         // A value that is given is checked even where it does not apply (a beta under the balance
         // heuristic): a scene file that says `beta = -3` is wrong whatever else it says.
@@ -195,6 +200,7 @@ impl From<RenderSettings> for SettingsPatch {
             ggx_sampling: Some(settings.ggx_sampling),
             sampler: Some(settings.sampler),
             replicas: Some(settings.replicas),
+            integrator: Some(settings.integrator),
             ..Self::default()
         }
     }
@@ -222,6 +228,7 @@ impl FromStr for SettingsPatch {
                 "normals" => patch.normals = Some(pick(&ShadingNormals::ALL, value, ShadingNormals::name, &key)?),
                 "ggx-sampling" => patch.ggx_sampling = Some(pick(&GgxSampling::ALL, value, GgxSampling::name, &key)?),
                 "sampler" => patch.sampler = Some(pick(&Sampler::ALL, value, Sampler::name, &key)?),
+                "integrator" => patch.integrator = Some(pick(&Integrator::ALL, value, Integrator::name, &key)?),
                 "replicas" => patch.replicas = Some(number(value, &key)?),
                 "beta" => patch.beta = Some(number(value, &key)?),
                 "cutoff-alpha" => patch.cutoff_alpha = Some(number(value, &key)?),
@@ -254,6 +261,11 @@ fn pick<T: Copy>(all: &[T], value: &str, name: fn(T) -> &'static str, key: &str)
 mod tests {
     use super::*;
 
+    /// The integrator that is not the default, whichever the default is.
+    fn other_integrator() -> Integrator {
+        Integrator::ALL.into_iter().find(|&integrator| integrator != Integrator::default()).expect("two integrators")
+    }
+
     #[test]
     fn labels_round_trip() {
         let settings = RenderSettings {
@@ -265,16 +277,24 @@ mod tests {
             ggx_sampling: GgxSampling::Ndf,
             sampler: Sampler::Sobol,
             replicas: 8,
+            integrator: other_integrator(),
             ..RenderSettings::default()
         };
         let label = settings.label();
         assert!(label.contains("ggx-sampling=ndf"), "a sampler that differs from the default is named: {label}");
         assert!(label.contains("sampler=sobol,replicas=8"), "{label}");
+        let named = format!(",integrator={}", other_integrator().name());
+        assert!(label.ends_with(&named), "an integrator that differs from the default is named: {label}");
+        let builtin = RenderSettings { integrator: Integrator::default(), ..settings };
+        assert!(!builtin.label().contains("integrator"), "the default integrator is not named");
+        assert_ne!(builtin.label(), label, "runs of the two integrators are told apart");
         let independent = RenderSettings { sampler: Sampler::Independent, ..settings };
         assert!(!independent.label().contains("replicas"), "the independent sampler needs no replicas");
         let parsed: SettingsPatch = label.parse().expect("a label parses");
         assert_eq!(parsed.resolve().map(|resolved| resolved.settings).ok(), Some(settings), "{label}");
         assert!(!RenderSettings::default().label().contains("ggx"), "the default sampler is not named");
+        let from_settings = SettingsPatch::from(settings).resolve().map(|resolved| resolved.settings).ok();
+        assert_eq!(from_settings, Some(settings), "a patch made from settings gives them back");
         let off = RenderSettings {
             max_depth: 3,
             roulette: Roulette { mode: RouletteMode::Off, ..Roulette::default() },
@@ -294,6 +314,14 @@ mod tests {
         assert_eq!(resolved.seed, 7);
         assert_eq!(resolved.settings.roulette.mode, RouletteMode::Fixed);
         assert_eq!(resolved.settings.roulette.survival_probability, 0.5);
+        assert_eq!(resolved.settings.integrator, Integrator::default(), "no source names one: the default");
+        let file: SettingsPatch = "integrator=fast".parse().expect("valid");
+        let flags: SettingsPatch = "integrator=reference".parse().expect("valid");
+        assert_eq!(file.overlay(&flags).resolve().expect("valid").settings.integrator, Integrator::Reference);
+        assert_eq!(
+            file.overlay(&SettingsPatch::default()).resolve().expect("valid").settings.integrator,
+            Integrator::Fast
+        );
         let explicit: SettingsPatch = "rr=throughput".parse().expect("valid");
         let resolved = flags.overlay(&explicit).resolve().expect("valid");
         assert_eq!(resolved.settings.roulette.mode, RouletteMode::Throughput);
@@ -307,6 +335,8 @@ mod tests {
         assert!(sampler.ends_with("sampler: `halton` is not one of independent, stratified, sobol"), "{sampler}");
         let sampler = "ggx-sampling=beckmann".parse::<SettingsPatch>().expect_err("no such sampler").to_string();
         assert!(sampler.ends_with("ggx-sampling: `beckmann` is not one of ndf, vndf"), "{sampler}");
+        let integrator = "integrator=gpu".parse::<SettingsPatch>().expect_err("no such integrator").to_string();
+        assert!(integrator.ends_with("integrator: `gpu` is not one of reference, fast"), "{integrator}");
         let key = "bogus=1".parse::<SettingsPatch>().expect_err("no such key").to_string();
         assert!(key.contains("unknown key `bogus`") && key.contains("rr-prob"), "{key}");
         let not_number = "beta=two".parse::<SettingsPatch>().expect_err("not a number").to_string();
@@ -331,14 +361,16 @@ mod tests {
     #[test]
     fn scene_file_keys_are_the_command_line_keys() {
         let table: SettingsPatch = toml::from_str(
-            "max_depth = 8\nrr_prob = 0.5\ncutoff_alpha = 0.2\nlight_pick = \"area\"\nspp = 4\nggx_sampling = \"ndf\"\nsampler = \"sobol\"\nreplicas = 8",
+            "max_depth = 8\nrr_prob = 0.5\ncutoff_alpha = 0.2\nlight_pick = \"area\"\nspp = 4\nggx_sampling = \"ndf\"\nsampler = \"sobol\"\nreplicas = 8\nintegrator = \"fast\"",
         )
         .expect("valid table");
         let list: SettingsPatch =
-            "max-depth=8,rr-prob=0.5,cutoff-alpha=0.2,light-pick=area,spp=4,ggx-sampling=ndf,sampler=sobol,replicas=8"
+            "max-depth=8,rr-prob=0.5,cutoff-alpha=0.2,light-pick=area,spp=4,ggx-sampling=ndf,sampler=sobol,replicas=8,integrator=fast"
                 .parse()
                 .expect("valid");
         assert_eq!(table, list);
+        assert_eq!(table.integrator, Some(Integrator::Fast));
         assert!(toml::from_str::<SettingsPatch>("bogus = 1").is_err());
+        assert!(toml::from_str::<SettingsPatch>("integrator = \"gpu\"").is_err(), "an unknown integrator is refused");
     }
 }

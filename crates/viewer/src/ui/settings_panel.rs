@@ -1,9 +1,11 @@
-//! The side panel: the scene, the estimator of A (and B), the sampler, the reference and saving.
+//! The side panel: the scene, the estimator of A (and B) and its integrator, the sampler, the
+//! reference and saving.
 //! Built from the same enums as the command line, and showing only what applies to the scene: no
 //! light-sampling choice without emitters, no heuristic where MIS has nothing to weigh.
 
 use egui::{Color32, DragValue, RichText, Slider, TextEdit, Ui};
 use pathlab_render::heuristic::Heuristic;
+use pathlab_render::integrator_choice::Integrator;
 use pathlab_render::material::{GgxSampling, MaterialKind};
 use pathlab_render::sampler::Sampler;
 use pathlab_render::scene::SceneSummary;
@@ -340,6 +342,18 @@ pub fn configuration_ui(ui: &mut Ui, salt: &str, settings: &mut RenderSettings, 
                 .on_hover_text("Probability that a path continues at each vertex after the start depth");
             ui.end_row();
         }
+        ui.label("Integrator");
+        egui::ComboBox::from_id_salt((salt, "integrator"))
+            .selected_text(settings.integrator.name())
+            .show_ui(ui, |ui| {
+                for integrator in Integrator::ALL {
+                    ui.selectable_value(&mut settings.integrator, integrator, integrator.name())
+                        .on_hover_text(integrator_help(integrator));
+                }
+            })
+            .response
+            .on_hover_text(integrator_help(settings.integrator));
+        ui.end_row();
     });
     if summary.direct_strategies.len() == 1 {
         let reason = if summary.emitters == 0 { "no emitters" } else { "only mirrors" };
@@ -441,6 +455,20 @@ const fn sampler_help(sampler: Sampler) -> &'static str {
         Sampler::Independent => "Independent uniform numbers: the sample variance measures the error",
         Sampler::Stratified => "Jittered strata in sets of 16 per replica, a permutation per dimension",
         Sampler::Sobol => "Owen-scrambled Sobol points (Burley 2020): every power-of-two prefix stratified",
+    }
+}
+
+/// Both integrators give the same estimate, so the hover says what differs: how the paths are
+/// traced, and so the speed.
+const fn integrator_help(integrator: Integrator) -> &'static str {
+    match integrator {
+        Integrator::Reference => {
+            "trace_path, one path at a time as in the lecture's pseudo-code: the readable reference; \
+             the same estimate as fast"
+        }
+        Integrator::Fast => {
+            "The wavefront: a batch of paths advanced stage by stage, faster; the same estimate as the reference"
+        }
     }
 }
 
