@@ -110,9 +110,9 @@ pub struct EstimatorArgs {
     pub replicas: Option<u32>,
     /// Which implementation of the path tracer renders: `reference`, the readable `trace_path`
     /// that follows one path at a time, or `fast`, the wavefront, which advances a batch of paths
-    /// stage by stage to render faster. Both give the same estimate (the fast one is tested
-    /// against the reference): the choice changes the speed, not the image a render converges to
-    /// [default: reference].
+    /// stage by stage to render faster. Both give the same estimate, in fact the same samples bit
+    /// for bit (the fast one is tested against the reference): the choice changes the speed, not
+    /// the image [default: fast].
     #[arg(long, value_enum)]
     pub integrator: Option<Integrator>,
     /// Seed of the counter-based sampler [default: 0].

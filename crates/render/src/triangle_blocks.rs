@@ -201,7 +201,7 @@ fn blocks_entered(bounds: &BlockBounds, origin: Vec3, direction: Vec3, t_max: f3
     let origin = origin.to_array();
     let mut entries = [0.0; LANES];
     let mut entered = 0u32;
-    for block in 0..LANES {
+    for (block, entry) in entries.iter_mut().enumerate() {
         let mut t_near = 0.0f32;
         let mut t_far = t_max;
         for axis in 0..3 {
@@ -210,7 +210,7 @@ fn blocks_entered(bounds: &BlockBounds, origin: Vec3, direction: Vec3, t_max: f3
             t_near = t_near.max(t0.min(t1));
             t_far = t_far.min(t0.max(t1) * SLAB_WIDENING);
         }
-        entries[block] = t_near;
+        *entry = t_near;
         entered |= u32::from(t_near <= t_far) << block;
     }
     (entered & bounds.occupied, entries)
