@@ -32,7 +32,7 @@ use crate::strategy::{DirectStrategy, RouletteMode};
 use crate::{max_channel, Rgb};
 
 /// Paths traced together: enough that a stage's loop runs long, few enough that the batch's
-/// state (about 60 KB) stays in the core's L2 cache.
+/// state stays in the core's L2 cache.
 pub(crate) const BATCH: usize = 256;
 
 /// One camera path in flight.

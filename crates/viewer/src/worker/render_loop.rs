@@ -41,6 +41,9 @@ struct Half {
     samples: u64,
     rays: u64,
     curve: usize,
+    /// Samples per pixel of this half's next pass: one round at first, doubled while passes
+    /// end well within a publish interval (`next_pass_samples`).
+    pass_samples: u32,
     /// When this run started, and when its latest pass ended.
     started: Instant,
     last_pass_end: Instant,
@@ -56,6 +59,7 @@ impl Half {
             samples: 0,
             rays: 0,
             curve: 0,
+            pass_samples: 1,
             started: now,
             last_pass_end: now,
         }
@@ -402,6 +406,8 @@ impl Worker {
         state.seconds = 0.0;
         state.samples = 0;
         state.rays = 0;
+        // The first image after a restart comes after one quick pass.
+        state.pass_samples = 1;
         let reuse = !new_curve && self.curves.get(state.curve).is_some_and(|curve| curve.half == half);
         if reuse {
             let curve = Arc::make_mut(&mut self.curves[state.curve]);
@@ -482,11 +488,13 @@ impl Worker {
         let cancel = AtomicBool::new(false);
         let mut closed = false;
         let start = Instant::now();
-        // One sample, or one round of the replicas, so that every snapshot has an error estimate.
-        let samples = match settings.sampler.error_estimate(settings.replicas) {
+        // Whole rounds of the replicas (one sample without them), so that every snapshot has an
+        // error estimate; as many as fit in half a publish interval, up to the target.
+        let round = match settings.sampler.error_estimate(settings.replicas) {
             ErrorEstimate::Replicas(replicas) => replicas,
             _ => 1,
         };
+        let samples = pass_samples(self.halves[index].pass_samples, round, film.samples_per_pixel(), self.target_spp);
         let pass = std::thread::scope(|scope| {
             let pass = scope.spawn(|| self.pool.install(|| job.render_pass_cancellable(&mut film, samples, &cancel)));
             while !pass.is_finished() {
@@ -518,7 +526,9 @@ impl Worker {
             return Some(arrived);
         };
         half.last_pass_end = Instant::now();
-        half.seconds += half.last_pass_end.duration_since(start).as_secs_f64();
+        let pass_time = half.last_pass_end.duration_since(start);
+        half.pass_samples = next_pass_samples(samples, pass_time, self.publish_interval);
+        half.seconds += pass_time.as_secs_f64();
         half.samples += pass.samples;
         half.rays += pass.rays;
         let reference = self.reference.as_ref().map(|reference| reference.pixels.as_slice());
@@ -645,4 +655,52 @@ fn halves_settings(
         }
     };
     Ok((resolved, settings_b, notes))
+}
+
+/// The most samples per pixel in one pass: at this many a pass takes seconds on large films.
+const MAX_PASS_SAMPLES: u32 = 256;
+
+/// Samples per pixel of the next pass: `planned`, made whole rounds of `round` (at least one),
+/// and no more than the rounds left to `target_spp` (0: no target).
+fn pass_samples(planned: u32, round: u32, done: u32, target_spp: u32) -> u32 {
+    let mut samples = planned.max(round) / round * round;
+    if target_spp > 0 {
+        let remaining_rounds = target_spp.saturating_sub(done) / round;
+        samples = samples.min(remaining_rounds.max(1) * round);
+    }
+    samples
+}
+
+/// Passes of one sample cost the render about a tenth in thread wake-ups, the film's copy and
+/// the curve's statistics; so a pass that took under half a publish interval is followed by one
+/// twice its size (the image is published between passes, so it still refreshes as often).
+fn next_pass_samples(samples: u32, pass_time: Duration, publish_interval: Duration) -> u32 {
+    if pass_time < publish_interval / 2 {
+        samples.saturating_mul(2).min(MAX_PASS_SAMPLES)
+    } else {
+        samples
+    }
+}
+
+#[cfg(test)]
+mod pass_size_tests {
+    use super::*;
+
+    #[test]
+    fn passes_are_whole_rounds_and_stop_at_the_target() {
+        assert_eq!(pass_samples(1, 4, 0, 0), 4, "at least one round");
+        assert_eq!(pass_samples(16, 4, 0, 0), 16);
+        assert_eq!(pass_samples(10, 4, 0, 0), 8, "whole rounds");
+        assert_eq!(pass_samples(64, 1, 250, 256), 6, "no more than the target");
+        assert_eq!(pass_samples(64, 4, 248, 256), 8);
+        assert_eq!(pass_samples(64, 4, 255, 256), 4, "one round even past the target's last whole round");
+    }
+
+    #[test]
+    fn passes_grow_while_they_are_quick_and_stop_growing_when_not() {
+        let interval = Duration::from_millis(500);
+        assert_eq!(next_pass_samples(1, Duration::from_millis(10), interval), 2);
+        assert_eq!(next_pass_samples(8, Duration::from_millis(300), interval), 8);
+        assert_eq!(next_pass_samples(MAX_PASS_SAMPLES, Duration::ZERO, interval), MAX_PASS_SAMPLES);
+    }
 }
