@@ -58,3 +58,42 @@ impl Accelerator {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `count` unit triangles side by side along x, in the plane z = 0.
+    fn strip(count: usize) -> Vec<[Vec3; 3]> {
+        (0..count)
+            .map(|i| {
+                let x = i as f32;
+                [Vec3::new(x, 0.0, 0.0), Vec3::new(x + 0.5, 0.0, 0.0), Vec3::new(x, 1.0, 0.0)]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn scenes_up_to_the_blocks_limit_get_blocks_and_larger_ones_the_tree() {
+        let limit = triangle_blocks::MAX_TRIANGLES;
+        for (count, blocks_expected) in [(1, true), (limit, true), (limit + 1, false)] {
+            let triangles = strip(count);
+            let accelerator = Accelerator::build(&triangles);
+            let (blocks_built, structure_bytes) = match &accelerator {
+                Accelerator::Blocks(blocks) => (true, blocks.memory_bytes()),
+                Accelerator::Bvh(bvh) => (false, bvh.memory_bytes()),
+            };
+            assert_eq!(blocks_built, blocks_expected, "{count} triangles");
+            // The structure's own count, which holds at least every triangle's nine coordinates.
+            assert_eq!(accelerator.memory_bytes(), structure_bytes, "{count} triangles");
+            assert!(structure_bytes >= count * std::mem::size_of::<[Vec3; 3]>(), "{count} triangles");
+            // Straight down onto the last triangle, and short of it.
+            let origin = Vec3::new(count as f32 - 0.8, 0.2, 1.0);
+            let hit = accelerator.closest_hit(origin, -Vec3::Z, f32::INFINITY).map(|hit| hit.triangle);
+            assert_eq!(hit, Some(count as u32 - 1), "{count} triangles");
+            assert!(accelerator.occluded(origin, -Vec3::Z, f32::INFINITY), "{count} triangles");
+            assert!(accelerator.closest_hit(origin, -Vec3::Z, 0.5).is_none(), "{count} triangles");
+            assert!(!accelerator.occluded(origin, -Vec3::Z, 0.5), "{count} triangles");
+        }
+    }
+}

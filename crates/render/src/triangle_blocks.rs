@@ -356,6 +356,66 @@ mod tests {
         }
     }
 
+    /// Walls of eight triangles across the x axis, each a block, in every order of the blocks:
+    /// a ray along the axis must get the nearest wall whatever block holds it. A closest-hit query
+    /// that stops at the first block entered beyond its hit is only right if it visits the blocks
+    /// nearest first; one group lies off the axis, so that the blocks entered are not contiguous.
+    #[test]
+    fn the_nearest_wall_is_found_in_every_order_of_the_blocks() {
+        let walls = [3.0f32, 1.0, 4.0, 2.0];
+        let mut groups: Vec<Vec<[Vec3; 3]>> = walls
+            .iter()
+            .map(|&x| {
+                (0..LANES)
+                    .map(|k| {
+                        let z = k as f32 * 0.1 - 0.4;
+                        [Vec3::new(x, -1.0, z - 1.0), Vec3::new(x, 1.0, z - 1.0), Vec3::new(x, 0.0, z + 1.0)]
+                    })
+                    .collect()
+            })
+            .collect();
+        let off_axis = (0..LANES)
+            .map(|k| [Vec3::new(k as f32, 5.0, 0.0), Vec3::new(k as f32, 6.0, 0.0), Vec3::new(k as f32, 5.0, 1.0)]);
+        groups.push(off_axis.collect());
+        let triangles: Vec<[Vec3; 3]> = groups.concat();
+        let mut permutations = vec![vec![]];
+        for group in 0..groups.len() {
+            permutations = permutations
+                .into_iter()
+                .flat_map(|permutation: Vec<usize>| {
+                    (0..=permutation.len()).map(move |at| {
+                        let mut longer = permutation.clone();
+                        longer.insert(at, group);
+                        longer
+                    })
+                })
+                .collect();
+        }
+        assert_eq!(permutations.len(), 120);
+        for permutation in permutations {
+            let order: Vec<u32> = permutation
+                .iter()
+                .flat_map(|&group| (0..LANES as u32).map(move |k| group as u32 * LANES as u32 + k))
+                .collect();
+            let blocks = TriangleBlocks::new(&triangles, &order);
+            let found = blocks.closest_hit(Vec3::new(0.0, 0.0, 0.0), Vec3::X, f32::INFINITY);
+            let hit = found.unwrap_or_else(|| panic!("blocks in group order {permutation:?}: no hit"));
+            assert_eq!(hit.hit.t, 1.0, "blocks in group order {permutation:?}");
+            assert_eq!(hit.triangle as usize / LANES, 1, "blocks in group order {permutation:?}");
+        }
+    }
+
+    #[test]
+    fn memory_bytes_counts_the_blocks_their_boxes_the_triangles_and_their_ids() {
+        let triangles = scene();
+        let blocks = TriangleBlocks::new(&triangles, &shuffled_order(triangles.len()));
+        let held = std::mem::size_of_val(blocks.blocks.as_slice())
+            + std::mem::size_of_val(&blocks.bounds)
+            + std::mem::size_of_val(blocks.triangles.as_slice())
+            + std::mem::size_of_val(blocks.triangle_ids.as_slice());
+        assert_eq!(blocks.memory_bytes(), held);
+    }
+
     #[test]
     fn empty_lanes_of_the_last_block_are_never_candidates() {
         let blocks = TriangleBlocks::new(&scene()[..3], &[0, 1, 2]);
