@@ -108,7 +108,11 @@ fn choosing_a_strategy_in_the_ui_restarts_the_worker_with_it() {
     let snapshot = harness.state().snapshot().expect("a snapshot").clone();
     let curve = &snapshot.curves[snapshot.halves[0].curve];
     let spps: Vec<u32> = curve.points.iter().map(|point| point.spp).collect();
-    assert_eq!(spps, [1, 2, 3, 4], "the new run counted its samples from the first");
+    // One quick pass after the restart, then passes that grow while they are quick, ending at
+    // the target.
+    assert_eq!(spps.first(), Some(&1), "the new run counted its samples from the first: {spps:?}");
+    assert_eq!(spps.last(), Some(&4), "{spps:?}");
+    assert!(spps.windows(2).all(|pair| pair[0] < pair[1]), "{spps:?}");
     let settings = RenderSettings { direct: DirectStrategy::Light, ..RenderSettings::default() };
     let film = reference_film(&cornell_box(), settings, 4);
     assert_eq!(
