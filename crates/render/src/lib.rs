@@ -4,15 +4,15 @@
 //!
 //! The pieces, one concept a file: a [`scene`] read from a [`scene_file`] through [`obj`] and
 //! [`mtl`] (bytes decoded by [`text`], repairs reported as [`notes`]), intersected through its
-//! [`accelerator`] (a [`bvh`], or [`triangle_blocks`] for small scenes) of watertight [`triangle`]s; the [`camera`]; [`material`]s in a local shading
-//! [`frame`], about vertex or geometric normals ([`shading`]); area [`light`]s and the
-//! [`environment`] (a constant sky or an [`environment_map`], chosen by an
-//! [`environment_choice`]), picked from a discrete [`distribution`]; warps in [`sampling`]; the [`heuristic`]s and [`strategy`]s
-//! gathered in [`settings`]; the path tracer in [`integrator`] (and its batched twin, the wavefront, chosen by
-//! [`integrator_choice`]), spawning rays with [`offset`] and
-//! drawing numbers from the counter-based [`sampler`] (independent, stratified or
-//! Sobol); passes of [`render`] into the [`film`]
-//! (Welford statistics); [`metrics`] of error against a reference, display transforms in
+//! [`accelerator`] (a [`bvh`], or [`triangle_blocks`] for small scenes) of watertight
+//! [`triangle`]s; the [`camera`]; [`material`]s in a local shading [`frame`], about vertex or
+//! geometric normals ([`shading`]); area [`light`]s and the [`environment`] (a constant sky or an
+//! [`environment_map`], chosen by an [`environment_choice`]), picked from a discrete
+//! [`distribution`]; warps in [`sampling`]; the [`heuristic`]s and [`strategy`]s gathered in
+//! [`settings`]; the path tracer in [`integrator`] (and its batched twin, the wavefront, chosen
+//! by [`integrator_choice`]), spawning rays with [`offset`] and drawing numbers from the
+//! counter-based [`sampler`] (independent, stratified or Sobol); passes of [`render`] into the
+//! [`film`] (Welford statistics); [`metrics`] of error against a reference, display transforms in
 //! [`tonemap`] and, with the `image-io` feature, EXR and PNG files in `image_io`; the typed
 //! [`error`]s.
 //!
