@@ -41,7 +41,8 @@ pub struct PassStats {
 }
 
 impl RenderJob<'_> {
-    /// Sample `sample_index` of pixel (`x`, `y`).
+    /// Sample `sample_index` of pixel (`x`, `y`), traced by `trace_path` whatever the integrator
+    /// setting (the wavefront traces whole rows: [`trace_row`](Self::trace_row)).
     #[must_use]
     pub fn sample_pixel(&self, x: u32, y: u32, sample_index: u32) -> PathSample {
         let pixel_index = u64::from(y) * u64::from(self.camera.width()) + u64::from(x);
