@@ -1,6 +1,7 @@
-//! How a scene finds the triangles a ray meets: a tree for most scenes, every triangle in vector
-//! registers for the few-dozen-triangle scenes where a tree's bookkeeping costs more than the
-//! tests it saves (`triangle_blocks.rs`). Both give the watertight test's hits.
+//! How a scene finds the triangles a ray meets: a tree for most scenes, and for the
+//! few-dozen-triangle scenes where a tree's bookkeeping costs more than the tests it saves,
+//! blocks of eight triangles tested in vector registers behind one box each
+//! (`triangle_blocks.rs`). Both give the watertight test's hits.
 
 use glam::Vec3;
 
@@ -11,7 +12,7 @@ use crate::triangle_blocks::{self, TriangleBlocks};
 pub enum Accelerator {
     /// obvhs's compressed wide BVH.
     Bvh(Bvh),
-    /// Every triangle tested, eight at a time (scenes of at most
+    /// Blocks of eight triangles behind their boxes (scenes of at most
     /// [`triangle_blocks::MAX_TRIANGLES`] triangles).
     Blocks(TriangleBlocks),
 }
