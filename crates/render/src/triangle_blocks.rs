@@ -1,4 +1,5 @@
-//! Small scenes without a tree: every triangle is tested, eight at a time, in vector registers.
+//! Small scenes without a tree: blocks of eight triangles, each behind its box, tested eight at a
+//! time in vector registers.
 //!
 //! A scene of a few dozen triangles (the Cornell box has 36) gains little from a BVH: a ray
 //! still tests about four triangles and visits a node or two, and the bookkeeping of the
