@@ -1,5 +1,7 @@
 #!/usr/bin/env python3
-"""Ray throughput of pathlab's BVH against Intel Embree 4 on the very same rays, in the same run.
+"""Ray throughput of pathlab's acceleration structure (the one its renderer builds: the BVH, or
+blocks of eight triangles for scenes of at most 64; `--build` forces the BVH) against Intel
+Embree 4 on the very same rays, in the same run.
 
 For each scene and ray kind, `pathlab bench-rays --dump` writes the scene-space triangles (after
 pathlab's power-of-two scale, so both trace the same geometry), the rays and pathlab's answers.
@@ -131,7 +133,9 @@ def agreement(dump, scene):
     same_triangle = (embree_id == ours_id) | both_miss
     hit_both = (embree_id >= 0) & (ours_id >= 0)
     tolerance = 1e-5 * np.maximum(1.0, np.abs(ours_t))
-    same_distance = hit_both & (np.abs(np.where(hit_both, embree_t - ours_t, 0.0)) <= tolerance)
+    # Only rays both hit are compared; the others' distances are infinite on one side or both.
+    difference = np.subtract(embree_t, ours_t, out=np.zeros_like(ours_t), where=hit_both)
+    same_distance = hit_both & (np.abs(difference) <= tolerance)
     occluded = scene.run(dump["origins"], dump["directions"], query="OCCLUDED") != -1
     rays = len(ours_id)
     return {
@@ -201,7 +205,8 @@ def main():
                             "embree_build_seconds": embree_build, "agreement": check,
                             "rounds": [{f"{t}-{q}": [r[0][(t, q)], r[1][(t, q)]] for t in threads_list
                                         for q in ("INTERSECT", "OCCLUDED")} for r in rounds]})
-            print(f"{os.path.basename(scene_path)} ({report['triangles']} triangles), {rays} {kind} rays: "
+            print(f"{os.path.basename(scene_path)} ({report['triangles']} triangles, pathlab's "
+                  f"{report.get('structure', 'bvh')}), {rays} {kind} rays: "
                   f"build pathlab {report['build_seconds']:.3f} s, Embree {embree_build:.3f} s; "
                   f"agreement: same triangle {check['same_triangle']:.6f}, same triangle or distance "
                   f"{check['same_triangle_or_distance']:.6f} (hit only by pathlab {check['hit_only_pathlab']}, "

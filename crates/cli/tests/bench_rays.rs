@@ -28,6 +28,8 @@ fn dump_holds_the_scene_the_rays_and_the_answers() {
         let report = json(&pathlab(&dumped));
         assert_eq!(report["rays"], 2000);
         assert_eq!(report["triangles"], 36);
+        // The structure the renderer builds for 36 triangles.
+        assert_eq!(report["structure"], "blocks");
         assert_eq!(report["results"].as_array().expect("results").len(), 2);
         let bytes = std::fs::read(&dump).expect("dump written");
         assert_eq!(&bytes[..8], b"PLRAYS01");
@@ -54,6 +56,20 @@ fn dump_holds_the_scene_the_rays_and_the_answers() {
         // Deterministic: the same arguments give the same rays and answers.
         pathlab(&dumped);
         assert_eq!(std::fs::read(&dump).expect("dump rewritten"), bytes);
+        // A build preset times the tree instead: the same rays, and the same answers but for
+        // which of two triangles is named where a ray meets both at the same distance (an edge).
+        let with_tree = [&dumped[..], &["--build", "medium"]].concat();
+        assert_eq!(json(&pathlab(&with_tree))["structure"], "bvh");
+        let tree_bytes = std::fs::read(&dump).expect("dump rewritten");
+        assert_eq!(tree_bytes.len(), bytes.len());
+        assert_eq!(tree_bytes[..answers], bytes[..answers], "the tree's dump holds other rays");
+        for ray in 0..rays {
+            let (id, distance) = (answers + ray * 4, answers + rays * 4 + ray * 4);
+            let hit = |dump: &[u8]| i32::from_le_bytes(dump[id..id + 4].try_into().expect("4 bytes")) >= 0;
+            assert_eq!(hit(&tree_bytes), hit(&bytes), "ray {ray}: hit or miss");
+            assert_eq!(tree_bytes[distance..distance + 4], bytes[distance..distance + 4], "ray {ray}: distance");
+        }
+        assert_eq!(tree_bytes[answers + rays * 8..], bytes[answers + rays * 8..], "occlusion");
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

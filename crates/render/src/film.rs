@@ -12,8 +12,8 @@
 //! independent samples, d = e^2 - s^2 / n has mean 0 and, for any distribution, variance
 //! exactly 2 sigma^4 / (n (n - 1)) (the fourth-moment terms of Var(e^2), Var(s^2) and their
 //! covariance cancel). sigma^4 is estimated without bias from s^4 and m4 = M4 / n, solving
-//! E[s^4] = sigma^4 (1 - (n - 3) / (n (n - 1))) + mu4 / n and
-//! E[m4] = mu4 (n - 1)(n^2 - 3n + 3) / n^3 + sigma^4 3 (2n - 3)(n - 1) / n^3 for sigma^4.
+//! E\[s^4\] = sigma^4 (1 - (n - 3) / (n (n - 1))) + mu4 / n and
+//! E\[m4\] = mu4 (n - 1)(n^2 - 3n + 3) / n^3 + sigma^4 3 (2n - 3)(n - 1) / n^3 for sigma^4.
 //! Pixels are independent; the channels of a pixel are not, so the variance of a pixel's
 //! sum over its channels is bounded by (sum of the channels' standard deviations)^2, exact for
 //! grey pixels and conservative for coloured ones. Then T - E is about normal (a sum over

@@ -10,7 +10,7 @@
 //!
 //! Emission is found two ways: a ray that hits an emitting triangle, and a ray that leaves the
 //! scene and sees the environment (at every depth, the camera ray included). Both are weighed
-//! by the same rule ([`emission_weight`]), each with the light pdf of what it found.
+//! by the same rule (`emission_weight`), each with the light pdf of what it found.
 //!
 //! Vertices with a delta BRDF (mirrors) never sample lights: their emission is counted in full
 //! by the next hit, which is why "no light is counted twice" holds for every combination.
