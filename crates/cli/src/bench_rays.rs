@@ -113,10 +113,7 @@ pub fn run(args: &BenchRaysArgs) -> Result<()> {
         Some(preset) => Accelerator::Bvh(Bvh::build_with_params(&vertices, preset.params())),
         None => Accelerator::build(&vertices),
     };
-    let structure = match accelerator {
-        Accelerator::Bvh(_) => "bvh",
-        Accelerator::Blocks(_) => "blocks",
-    };
+    let structure = accelerator.label();
     let build_seconds = start.elapsed().as_secs_f64();
 
     // An image of about `count` pixels with the scene's aspect ratio.

@@ -50,6 +50,15 @@ impl Accelerator {
         }
     }
 
+    /// The structure's name in benchmark output: `bvh` or `blocks`.
+    #[must_use]
+    pub fn label(&self) -> &'static str {
+        match self {
+            Self::Bvh(_) => "bvh",
+            Self::Blocks(_) => "blocks",
+        }
+    }
+
     /// Bytes held by the structure and its copy of the triangles.
     #[must_use]
     pub fn memory_bytes(&self) -> usize {
@@ -85,6 +94,7 @@ mod tests {
                 Accelerator::Bvh(bvh) => (false, bvh.memory_bytes()),
             };
             assert_eq!(blocks_built, blocks_expected, "{count} triangles");
+            assert_eq!(accelerator.label(), if blocks_expected { "blocks" } else { "bvh" }, "{count} triangles");
             // The structure's own count, which holds at least every triangle's nine coordinates.
             assert_eq!(accelerator.memory_bytes(), structure_bytes, "{count} triangles");
             assert!(structure_bytes >= count * std::mem::size_of::<[Vec3; 3]>(), "{count} triangles");
