@@ -16,6 +16,10 @@ fn u64_at(bytes: &[u8], offset: usize) -> u64 {
     u64::from_le_bytes(bytes[offset..offset + 8].try_into().expect("8 bytes"))
 }
 
+fn i32_at(bytes: &[u8], offset: usize) -> i32 {
+    i32::from_le_bytes(bytes[offset..offset + 4].try_into().expect("4 bytes"))
+}
+
 #[test]
 fn dump_holds_the_scene_the_rays_and_the_answers() {
     let dir = std::env::temp_dir().join(format!("pathlab-bench-rays-{}", std::process::id()));
@@ -37,12 +41,7 @@ fn dump_holds_the_scene_the_rays_and_the_answers() {
         assert_eq!((triangles, rays), (36, 2000));
         assert_eq!(bytes.len(), 32 + triangles * 36 + rays * (28 + 4 + 4 + 1));
         let answers = 32 + triangles * 36 + rays * 28;
-        let hits = (0..rays)
-            .filter(|ray| {
-                let at = answers + ray * 4;
-                i32::from_le_bytes(bytes[at..at + 4].try_into().expect("4 bytes")) >= 0
-            })
-            .count();
+        let hits = (0..rays).filter(|ray| i32_at(&bytes, answers + ray * 4) >= 0).count();
         let occluded = bytes[answers + rays * 8..].iter().filter(|&&flag| flag == 1).count();
         assert_eq!(report["hits"], hits);
         assert_eq!(report["occluded"], occluded);
@@ -65,8 +64,7 @@ fn dump_holds_the_scene_the_rays_and_the_answers() {
         assert_eq!(tree_bytes[..answers], bytes[..answers], "the tree's dump holds other rays");
         for ray in 0..rays {
             let (id, distance) = (answers + ray * 4, answers + rays * 4 + ray * 4);
-            let hit = |dump: &[u8]| i32::from_le_bytes(dump[id..id + 4].try_into().expect("4 bytes")) >= 0;
-            assert_eq!(hit(&tree_bytes), hit(&bytes), "ray {ray}: hit or miss");
+            assert_eq!(i32_at(&tree_bytes, id) >= 0, i32_at(&bytes, id) >= 0, "ray {ray}: hit or miss");
             assert_eq!(tree_bytes[distance..distance + 4], bytes[distance..distance + 4], "ray {ray}: distance");
         }
         assert_eq!(tree_bytes[answers + rays * 8..], bytes[answers + rays * 8..], "occlusion");
