@@ -1,29 +1,31 @@
 //! The acceleration structure: obvhs's compressed wide BVH (CWBVH, Ylitie et al. 2017) over the
-//! scene's triangles: obvhs builds it, pathlab traverses it (`bvh_traversal.rs`) and tests its
-//! triangles watertight (`triangle.rs`); obvhs's own traversal and triangle test are not used
-//! (why: the header of `bvh_traversal.rs`; obvhs's triangle test lets rays slip through shared
-//! edges).
+//! scene's triangles: obvhs builds it, pathlab keeps its topology with exact child boxes
+//! (`wide_node.rs`), traverses it (`bvh_traversal.rs`) and tests its triangles watertight
+//! (`triangle.rs`); obvhs's own traversal and triangle test are not used (why: the header of
+//! `bvh_traversal.rs`; obvhs's triangle test lets rays slip through shared edges).
 
 use std::cell::RefCell;
 use std::time::Duration;
 
 use glam::Vec3;
 use obvhs::cwbvh::builder::build_cwbvh_from_tris;
-use obvhs::cwbvh::CwBvh;
-use obvhs::ray::Ray;
 use obvhs::triangle::Triangle;
 pub use obvhs::BvhBuildParams;
 
-use crate::bvh_traversal::{self, PendingChild};
+use crate::bvh_traversal::{self, PendingChild, SlabRay};
 use crate::triangle::{ShearedRay, TriangleHit, TriangleVertices};
+use crate::wide_node::{self, WideNode};
 
 /// A BVH plus the triangles it indexes, stored in BVH leaf order for locality.
 pub struct Bvh {
-    cwbvh: CwBvh,
-    /// Triangles in the order of `cwbvh.primitive_indices`.
+    /// The tree's nodes, the root first.
+    nodes: Vec<WideNode>,
+    /// Triangles in the order of the tree's leaves.
     ordered_triangles: Vec<TriangleVertices>,
     /// The scene's triangle index of each slot of `ordered_triangles`.
     triangle_ids: Vec<u32>,
+    /// The traversal stack's length this tree needs (`bvh_traversal::stack_size`).
+    stack_size: usize,
 }
 
 /// The closest hit of a ray: which triangle, where on it, and how far.
@@ -52,7 +54,7 @@ impl Bvh {
             .collect();
         let cwbvh = build_cwbvh_from_tris(&obvhs_triangles, params, &mut Duration::default());
         drop(obvhs_triangles);
-        let ordered_triangles = cwbvh
+        let ordered_triangles: Vec<TriangleVertices> = cwbvh
             .primitive_indices
             .iter()
             .map(|&id| {
@@ -60,18 +62,19 @@ impl Bvh {
                 TriangleVertices([v0, v1, v2])
             })
             .collect();
-        let triangle_ids = cwbvh.primitive_indices.clone();
-        Self { cwbvh, ordered_triangles, triangle_ids }
+        let (nodes, depth) = wide_node::wide_nodes(&cwbvh, &ordered_triangles);
+        let stack_size = bvh_traversal::stack_size(depth);
+        Self { nodes, ordered_triangles, triangle_ids: cwbvh.primitive_indices, stack_size }
     }
 
     /// The closest hit along `origin + t direction` for t in (0, `t_max`).
     #[must_use]
     pub fn closest_hit(&self, origin: Vec3, direction: Vec3, t_max: f32) -> Option<BvhHit> {
-        let direction = without_negative_zeros(direction);
         let sheared = ShearedRay::new(origin, direction);
-        let ray = Ray::new(origin.into(), direction.into(), 0.0, t_max);
-        let closest =
-            with_stack(|stack| bvh_traversal::closest_hit(&self.cwbvh, &self.ordered_triangles, stack, &ray, &sheared));
+        let ray = SlabRay::new(origin, direction, t_max);
+        let closest = self.with_stack(|stack| {
+            bvh_traversal::closest_hit(&self.nodes, &self.ordered_triangles, stack, &ray, &sheared)
+        });
         closest.map(|(slot, hit)| BvhHit { triangle: self.triangle_ids[slot], hit })
     }
 
@@ -79,10 +82,9 @@ impl Bvh {
     /// do, so traversal stops at the first.
     #[must_use]
     pub fn occluded(&self, origin: Vec3, direction: Vec3, t_max: f32) -> bool {
-        let direction = without_negative_zeros(direction);
         let sheared = ShearedRay::new(origin, direction);
-        let ray = Ray::new(origin.into(), direction.into(), 0.0, t_max);
-        with_stack(|stack| bvh_traversal::occluded(&self.cwbvh, &self.ordered_triangles, stack, &ray, &sheared))
+        let ray = SlabRay::new(origin, direction, t_max);
+        self.with_stack(|stack| bvh_traversal::occluded(&self.nodes, &self.ordered_triangles, stack, &ray, &sheared))
     }
 
     /// The scene's index of each triangle in the order of the tree's leaves, where neighbours
@@ -96,37 +98,34 @@ impl Bvh {
     /// equal whatever the number of threads that built them, or renders would depend on it.
     #[must_use]
     pub fn same_tree(&self, other: &Self) -> bool {
-        self.cwbvh == other.cwbvh && self.triangle_ids == other.triangle_ids
+        self.nodes == other.nodes && self.triangle_ids == other.triangle_ids
     }
 
     /// Bytes held by the nodes, the index and the ordered triangles.
     #[must_use]
     pub fn memory_bytes(&self) -> usize {
-        self.cwbvh.nodes.len() * std::mem::size_of::<obvhs::cwbvh::node::CwBvhNode>()
+        self.nodes.len() * std::mem::size_of::<WideNode>()
             + self.triangle_ids.len() * 4
             + self.ordered_triangles.len() * std::mem::size_of::<TriangleVertices>()
     }
 }
 
-/// `direction` with every -0 component made +0. obvhs 0.4 takes a ray's octant from `d < 0`
-/// (false for -0) but its inverse direction from the sign bit (-1 / epsilon for -0), so the node
-/// test compares the slabs in the wrong order on that axis and the ray misses every node: a
-/// camera or mirror ray with a -0 component went through the whole scene. IEEE addition of +0
-/// turns -0 into +0 and leaves every other value alone.
-#[inline]
-fn without_negative_zeros(direction: Vec3) -> Vec3 {
-    direction + Vec3::ZERO
-}
-
 thread_local! {
     /// One traversal stack per thread, reused by every query, so that tracing allocates nothing
-    /// once it has grown to the tree's needs (a node adds at most seven entries net, so 512 cover
-    /// 73 levels; it grows past that rather than overflow).
-    static STACK: RefCell<Vec<PendingChild>> = RefCell::new(Vec::with_capacity(512));
+    /// once it has grown to the deepest tree's needs.
+    static STACK: RefCell<Vec<PendingChild>> = const { RefCell::new(Vec::new()) };
 }
 
-/// Runs `query` with this thread's traversal stack (queries never nest).
-#[inline]
-fn with_stack<R>(query: impl FnOnce(&mut Vec<PendingChild>) -> R) -> R {
-    STACK.with_borrow_mut(query)
+impl Bvh {
+    /// Runs `query` with this thread's traversal stack, grown to this tree's needs (queries never
+    /// nest).
+    #[inline]
+    fn with_stack<R>(&self, query: impl FnOnce(&mut [PendingChild]) -> R) -> R {
+        STACK.with_borrow_mut(|stack| {
+            if stack.len() < self.stack_size {
+                stack.resize(self.stack_size, PendingChild::default());
+            }
+            query(stack)
+        })
+    }
 }

@@ -55,6 +55,7 @@ pub mod tonemap;
 pub mod triangle;
 pub mod triangle_blocks;
 mod wavefront;
+mod wide_node;
 
 pub use error::{Error, Result};
 

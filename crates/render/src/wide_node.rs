@@ -1,0 +1,145 @@
+//! The BVH's node as the traversal reads it: the topology of obvhs's compressed wide BVH (eight
+//! children a node), with each child's box stored as exact `f32` bounds, eight lanes per plane.
+//!
+//! obvhs stores child boxes as bytes on a per-node grid (80 bytes a node, Ylitie, Karras and
+//! Laine 2017). Decoding them costs the node test three products and a conversion per plane, and
+//! the grid's planes are not exact floats, so that test had to widen every slab by a bound on
+//! the rounding of the whole decoding; callgrind counted 109 instructions per node visit on the
+//! 1M-triangle mesh. With exact bounds the test is Embree's and pbrt-v4's: a difference and a
+//! product per plane and one relative widening of the far distance (pbrt-v4, section 6.8.2 of
+//! the 4th edition). The boxes are the exact boxes of the children's triangles, tighter than the
+//! byte grid's, so rays also visit fewer nodes. The price is memory: 256 bytes a node instead of
+//! 80 (`docs/performance.md` has both figures).
+
+use obvhs::cwbvh::CwBvh;
+
+use crate::triangle::TriangleVertices;
+
+/// One node: the boxes of its (up to) eight children, lane i for child slot i, and what each
+/// child is. An empty slot has an empty box (min +inf, max -inf) and is not in `occupied`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(64))]
+pub(crate) struct WideNode {
+    /// Child boxes' smallest x.
+    pub(crate) min_x: [f32; 8],
+    /// Child boxes' smallest y.
+    pub(crate) min_y: [f32; 8],
+    /// Child boxes' smallest z.
+    pub(crate) min_z: [f32; 8],
+    /// Child boxes' largest x.
+    pub(crate) max_x: [f32; 8],
+    /// Child boxes' largest y.
+    pub(crate) max_y: [f32; 8],
+    /// Child boxes' largest z.
+    pub(crate) max_z: [f32; 8],
+    /// An inner child's index in the node array, or a leaf child's first triangle slot.
+    pub(crate) child: [u32; 8],
+    /// A leaf child's number of triangles (1 to 3 in obvhs's CWBVH), 0 for an inner child.
+    pub(crate) triangles: [u8; 8],
+    /// Bit i set where slot i holds a child.
+    pub(crate) occupied: u8,
+    /// Bit i set where slot i holds an inner node.
+    pub(crate) inner: u8,
+}
+
+impl WideNode {
+    /// A node without children.
+    const EMPTY: Self = Self {
+        min_x: [f32::INFINITY; 8],
+        min_y: [f32::INFINITY; 8],
+        min_z: [f32::INFINITY; 8],
+        max_x: [f32::NEG_INFINITY; 8],
+        max_y: [f32::NEG_INFINITY; 8],
+        max_z: [f32::NEG_INFINITY; 8],
+        child: [0; 8],
+        triangles: [0; 8],
+        occupied: 0,
+        inner: 0,
+    };
+
+    /// Stores `bounds` (min, max) as slot `lane`'s box.
+    fn set_box(&mut self, lane: usize, [min, max]: [[f32; 3]; 2]) {
+        (self.min_x[lane], self.min_y[lane], self.min_z[lane]) = (min[0], min[1], min[2]);
+        (self.max_x[lane], self.max_y[lane], self.max_z[lane]) = (max[0], max[1], max[2]);
+    }
+
+    /// The box around every child of this node.
+    fn bounds(&self) -> [[f32; 3]; 2] {
+        let lowest = |lanes: &[f32; 8]| lanes.iter().copied().fold(f32::INFINITY, f32::min);
+        let highest = |lanes: &[f32; 8]| lanes.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        [
+            [lowest(&self.min_x), lowest(&self.min_y), lowest(&self.min_z)],
+            [highest(&self.max_x), highest(&self.max_y), highest(&self.max_z)],
+        ]
+    }
+}
+
+/// The nodes of `cwbvh` with exact child boxes, in the same order (node 0 the root), over
+/// `triangles` in the order of `cwbvh.primitive_indices`, and the number of inner nodes on the
+/// longest path from the root (1 for a root with only leaves).
+pub(crate) fn wide_nodes(cwbvh: &CwBvh, triangles: &[TriangleVertices]) -> (Vec<WideNode>, usize) {
+    let mut nodes = vec![WideNode::EMPTY; cwbvh.nodes.len()];
+    let mut depth = 0;
+    if !cwbvh.nodes.is_empty() {
+        fill_node(cwbvh, triangles, &mut nodes, 0, 1, &mut depth);
+    }
+    (nodes, depth)
+}
+
+/// Fills node `index`, `level` inner nodes below the root counting both, and its subtree, and
+/// returns the node's box; `depth` becomes the deepest level seen. The recursion is as deep as
+/// the tree (obvhs's wide trees of a million triangles are about a dozen levels).
+fn fill_node(
+    cwbvh: &CwBvh,
+    triangles: &[TriangleVertices],
+    nodes: &mut [WideNode],
+    index: usize,
+    level: usize,
+    depth: &mut usize,
+) -> [[f32; 3]; 2] {
+    *depth = (*depth).max(level);
+    let source = &cwbvh.nodes[index];
+    let mut node = WideNode::EMPTY;
+    for lane in 0..8 {
+        if source.child_meta[lane] == 0 {
+            continue;
+        }
+        node.occupied |= 1 << lane;
+        let child_box = if source.imask & (1 << lane) != 0 {
+            let child = source.child_node_index(lane);
+            node.inner |= 1 << lane;
+            node.child[lane] = child;
+            fill_node(cwbvh, triangles, nodes, child as usize, level + 1, depth)
+        } else {
+            let (first, count) = source.child_primitives(lane);
+            node.child[lane] = first;
+            node.triangles[lane] = count as u8;
+            triangles_box(&triangles[first as usize..(first + count) as usize])
+        };
+        node.set_box(lane, child_box);
+    }
+    nodes[index] = node;
+    node.bounds()
+}
+
+/// The box around `triangles`' vertices.
+fn triangles_box(triangles: &[TriangleVertices]) -> [[f32; 3]; 2] {
+    let mut bounds = [[f32::INFINITY; 3], [f32::NEG_INFINITY; 3]];
+    for vertex in triangles.iter().flat_map(|triangle| triangle.0) {
+        for axis in 0..3 {
+            bounds[0][axis] = bounds[0][axis].min(vertex[axis]);
+            bounds[1][axis] = bounds[1][axis].max(vertex[axis]);
+        }
+    }
+    bounds
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_node_is_four_cache_lines() {
+        assert_eq!(std::mem::size_of::<WideNode>(), 256);
+    }
+}
