@@ -24,7 +24,7 @@ impl ShearedRay {
     #[must_use]
     pub fn new(origin: Vec3, direction: Vec3) -> Self {
         let magnitude = direction.abs();
-        let axis_z = if magnitude.x > magnitude.y {
+        let axis_z: u8 = if magnitude.x > magnitude.y {
             if magnitude.x > magnitude.z {
                 0
             } else {
@@ -38,15 +38,20 @@ impl ShearedRay {
         // The paper also swaps x and y when looking down -z, to keep the winding; intersection
         // here is two-sided, and the swap only flips the sign of every edge function at once,
         // which changes neither t nor the barycentrics. Without it the axes are a cyclic shift,
-        // known at compile time in `intersect_along`.
-        let axis_x = (axis_z + 1) % 3;
-        let axis_y = (axis_x + 1) % 3;
+        // known at compile time in `intersect_along`. The three cases are written out, so that
+        // they compile to selects rather than to branches on the direction's axes.
+        let Vec3 { x, y, z } = direction;
+        let [along_x, along_y, along_z] = match axis_z {
+            0 => [y, z, x],
+            1 => [z, x, y],
+            _ => [x, y, z],
+        };
         Self {
             origin: origin.into(),
-            axis_z: axis_z as u8,
-            shear_x: direction[axis_x] / direction[axis_z],
-            shear_y: direction[axis_y] / direction[axis_z],
-            shear_z: 1.0 / direction[axis_z],
+            axis_z,
+            shear_x: along_x / along_z,
+            shear_y: along_y / along_z,
+            shear_z: 1.0 / along_z,
         }
     }
 }
