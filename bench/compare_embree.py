@@ -1,7 +1,6 @@
 #!/usr/bin/env python3
-"""Ray throughput of pathlab's acceleration structure (the one its renderer builds: the BVH, or
-blocks of eight triangles for scenes of at most 64; `--build` forces the BVH) against Intel
-Embree 4 on the very same rays, in the same run.
+"""Ray throughput of pathlab's BVH (the one its renderer builds, or another obvhs build preset
+with `--build`) against Intel Embree 4 on the very same rays, in the same run.
 
 For each scene and ray kind, `pathlab bench-rays --dump` writes the scene-space triangles (after
 pathlab's power-of-two scale, so both trace the same geometry), the rays and pathlab's answers.
@@ -205,8 +204,7 @@ def main():
                             "embree_build_seconds": embree_build, "agreement": check,
                             "rounds": [{f"{t}-{q}": [r[0][(t, q)], r[1][(t, q)]] for t in threads_list
                                         for q in ("INTERSECT", "OCCLUDED")} for r in rounds]})
-            print(f"{os.path.basename(scene_path)} ({report['triangles']} triangles, pathlab's "
-                  f"{report.get('structure', 'bvh')}), {rays} {kind} rays: "
+            print(f"{os.path.basename(scene_path)} ({report['triangles']} triangles), {rays} {kind} rays: "
                   f"build pathlab {report['build_seconds']:.3f} s, Embree {embree_build:.3f} s; "
                   f"agreement: same triangle {check['same_triangle']:.6f}, same triangle or distance "
                   f"{check['same_triangle_or_distance']:.6f} (hit only by pathlab {check['hit_only_pathlab']}, "

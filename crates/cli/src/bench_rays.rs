@@ -9,7 +9,6 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 use glam::Vec3;
-use pathlab_render::accelerator::Accelerator;
 use pathlab_render::bvh::{Bvh, BvhBuildParams};
 use pathlab_render::frame::Frame;
 use pathlab_render::obj::load_obj;
@@ -78,9 +77,7 @@ pub struct BenchRaysArgs {
     /// Seed of the pixel jitter and the diffuse directions.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Time obvhs's BVH built with these parameters. Without it the structure the renderer
-    /// builds is timed: the BVH with `Bvh::build`'s parameters, or, for a scene of at most 64
-    /// triangles, its blocks of eight triangles without a tree.
+    /// Time obvhs's BVH built with these parameters [default: the renderer's, `Bvh::build`].
     #[arg(long, value_enum)]
     build: Option<BuildPreset>,
     /// Write the scene-space triangles, the rays and pathlab's answers to this file
@@ -109,11 +106,10 @@ pub fn run(args: &BenchRaysArgs) -> Result<()> {
     let scene = &loaded.scene;
     let vertices: Vec<[Vec3; 3]> = scene.triangles().iter().map(|triangle| triangle.vertices).collect();
     let start = Instant::now();
-    let accelerator = match args.build {
-        Some(preset) => Accelerator::Bvh(Bvh::build_with_params(&vertices, preset.params())),
-        None => Accelerator::build(&vertices),
+    let bvh = match args.build {
+        Some(preset) => Bvh::build_with_params(&vertices, preset.params()),
+        None => Bvh::build(&vertices),
     };
-    let structure = accelerator.label();
     let build_seconds = start.elapsed().as_secs_f64();
 
     // An image of about `count` pixels with the scene's aspect ratio.
@@ -129,10 +125,9 @@ pub fn run(args: &BenchRaysArgs) -> Result<()> {
     // Untimed reference pass: the answers (also the warm-up).
     let closest: Vec<Option<(u32, f32)>> = rays
         .par_iter()
-        .map(|ray| accelerator.closest_hit(ray.origin, ray.direction, ray.t_max).map(|hit| (hit.triangle, hit.hit.t)))
+        .map(|ray| bvh.closest_hit(ray.origin, ray.direction, ray.t_max).map(|hit| (hit.triangle, hit.hit.t)))
         .collect();
-    let occluded: Vec<bool> =
-        rays.par_iter().map(|ray| accelerator.occluded(ray.origin, ray.direction, ray.t_max)).collect();
+    let occluded: Vec<bool> = rays.par_iter().map(|ray| bvh.occluded(ray.origin, ray.direction, ray.t_max)).collect();
     let hits = closest.iter().filter(|hit| hit.is_some()).count();
     let occluded_count = occluded.iter().filter(|&&occluded| occluded).count();
 
@@ -145,7 +140,7 @@ pub fn run(args: &BenchRaysArgs) -> Result<()> {
                     .map(|chunk| {
                         chunk
                             .iter()
-                            .filter(|ray| accelerator.closest_hit(ray.origin, ray.direction, ray.t_max).is_some())
+                            .filter(|ray| bvh.closest_hit(ray.origin, ray.direction, ray.t_max).is_some())
                             .count()
                     })
                     .sum::<usize>()
@@ -154,9 +149,7 @@ pub fn run(args: &BenchRaysArgs) -> Result<()> {
         let occluded_rate = median_rate(args.runs, rays.len(), || {
             pool.install(|| {
                 rays.par_chunks(256)
-                    .map(|chunk| {
-                        chunk.iter().filter(|ray| accelerator.occluded(ray.origin, ray.direction, ray.t_max)).count()
-                    })
+                    .map(|chunk| chunk.iter().filter(|ray| bvh.occluded(ray.origin, ray.direction, ray.t_max)).count())
                     .sum::<usize>()
             })
         });
@@ -188,14 +181,14 @@ pub fn run(args: &BenchRaysArgs) -> Result<()> {
             "{}",
             serde_json::json!({
                 "scene": loaded.path, "kind": kind, "rays": rays.len(), "runs": args.runs.max(1),
-                "triangles": vertices.len(), "structure": structure, "build": build, "build_seconds": build_seconds,
+                "triangles": vertices.len(), "build": build, "build_seconds": build_seconds,
                 "scene_scale": scene.transform().scale,
                 "hits": hits, "occluded": occluded_count, "results": results,
             })
         );
     } else {
         println!(
-            "{}: {} triangles, {structure}, build {} {:.3} s; {} {kind} rays ({} hit, {} occluded); median of {} runs:",
+            "{}: {} triangles, build {} {:.3} s; {} {kind} rays ({} hit, {} occluded); median of {} runs:",
             loaded.path.display(),
             vertices.len(),
             build,

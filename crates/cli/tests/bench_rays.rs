@@ -32,8 +32,6 @@ fn dump_holds_the_scene_the_rays_and_the_answers() {
         let report = json(&pathlab(&dumped));
         assert_eq!(report["rays"], 2000);
         assert_eq!(report["triangles"], 36);
-        // The structure the renderer builds for 36 triangles.
-        assert_eq!(report["structure"], "blocks");
         assert_eq!(report["results"].as_array().expect("results").len(), 2);
         let bytes = std::fs::read(&dump).expect("dump written");
         assert_eq!(&bytes[..8], b"PLRAYS01");
@@ -55,10 +53,11 @@ fn dump_holds_the_scene_the_rays_and_the_answers() {
         // Deterministic: the same arguments give the same rays and answers.
         pathlab(&dumped);
         assert_eq!(std::fs::read(&dump).expect("dump rewritten"), bytes);
-        // A build preset times the tree instead: the same rays, and the same answers but for
-        // which of two triangles is named where a ray meets both at the same distance (an edge).
-        let with_tree = [&dumped[..], &["--build", "medium"]].concat();
-        assert_eq!(json(&pathlab(&with_tree))["structure"], "bvh");
+        // Another tree (obvhs's fastest build, one triangle a leaf) traces the same rays with the
+        // same answers, but for which of two triangles is named where a ray meets both at the
+        // same distance (an edge).
+        let with_tree = [&dumped[..], &["--build", "fastest"]].concat();
+        assert_eq!(json(&pathlab(&with_tree))["build"], "Fastest");
         let tree_bytes = std::fs::read(&dump).expect("dump rewritten");
         assert_eq!(tree_bytes.len(), bytes.len());
         assert_eq!(tree_bytes[..answers], bytes[..answers], "the tree's dump holds other rays");

@@ -4,9 +4,8 @@
 //!
 //! The pieces, one concept a file: a [`scene`] read from a [`scene_file`] through [`obj`] and
 //! [`mtl`] (bytes decoded by [`text`], repairs reported as [`notes`]), intersected through its
-//! [`accelerator`] (a [`bvh`], or [`triangle_blocks`] for small scenes) of watertight
-//! [`triangle`]s; the [`camera`]; [`material`]s in a local shading [`frame`], about vertex or
-//! geometric normals ([`shading`]); area [`light`]s and the [`environment`] (a constant sky or an
+//! [`bvh`] of watertight [`triangle`]s; the [`camera`]; [`material`]s in a local shading
+//! [`frame`], about vertex or geometric normals ([`shading`]); area [`light`]s and the [`environment`] (a constant sky or an
 //! [`environment_map`], chosen by an [`environment_choice`]), picked from a discrete
 //! [`distribution`]; warps in [`sampling`]; the [`heuristic`]s and [`strategy`]s gathered in
 //! [`settings`]; the path tracer in [`integrator`] (and its batched twin, the wavefront, chosen
@@ -19,7 +18,6 @@
 //! The one-dimensional MIS laboratory is the crate `pathlab-mis1d`, the tests' statistics
 //! `pathlab-testkit`.
 
-pub mod accelerator;
 pub mod bvh;
 mod bvh_traversal;
 pub mod camera;
@@ -53,7 +51,6 @@ pub mod strategy;
 pub mod text;
 pub mod tonemap;
 pub mod triangle;
-pub mod triangle_blocks;
 mod wavefront;
 mod wide_node;
 

@@ -12,7 +12,7 @@ use std::path::Path;
 
 use glam::Vec3;
 
-use crate::accelerator::Accelerator;
+use crate::bvh::Bvh;
 use crate::camera::{Camera, CameraSpec};
 use crate::environment::Environment;
 use crate::error::{Error, Result};
@@ -122,7 +122,8 @@ pub struct Scene {
     triangles: Vec<SceneTriangle>,
     shading_normals: Vec<[Vec3; 3]>,
     surfaces: Vec<Surface>,
-    accelerator: Accelerator,
+    /// The acceleration structure over `triangles`.
+    bvh: Bvh,
     lights: Lights,
     transform: SceneTransform,
     summary: SceneSummary,
@@ -228,7 +229,7 @@ impl Scene {
             warnings.push(NO_LIGHT_WARNING.into());
         }
 
-        let accelerator = Accelerator::build(&triangles.iter().map(|triangle| triangle.vertices).collect::<Vec<_>>());
+        let bvh = Bvh::build(&triangles.iter().map(|triangle| triangle.vertices).collect::<Vec<_>>());
         let lights = Lights::new(emitters, triangles.len());
         let mut summary = summarize(&triangles, &surfaces, &lights, min, max);
         summary.has_vertex_normals = !shading_normals.is_empty();
@@ -237,7 +238,7 @@ impl Scene {
             .flat_map(|triangle| triangle.vertices)
             .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(low, high), point| (low.min(point), high.max(point)));
         let radius = 0.5 * (scene_max - scene_min).length();
-        Ok(Self { triangles, shading_normals, surfaces, accelerator, lights, transform, summary, warnings, radius })
+        Ok(Self { triangles, shading_normals, surfaces, bvh, lights, transform, summary, warnings, radius })
     }
 
     /// Puts `environment` around the scene, replacing any there was; `None` or a black one
@@ -270,7 +271,7 @@ impl Scene {
     /// The closest surface along the unit direction `direction` from `origin`.
     #[must_use]
     pub fn intersect(&self, origin: Vec3, direction: Vec3) -> Option<SurfaceHit> {
-        let found = self.accelerator.closest_hit(origin, direction, f32::INFINITY)?;
+        let found = self.bvh.closest_hit(origin, direction, f32::INFINITY)?;
         let triangle = &self.triangles[found.triangle as usize];
         let (point, point_error) = interpolate_with_error(&triangle.vertices, found.hit.barycentric);
         let shading_normal = self.shading_normals.get(triangle.shading_normals as usize).and_then(|normals| {
@@ -302,7 +303,7 @@ impl Scene {
         if !(length > 0.0) {
             return true;
         }
-        !self.accelerator.occluded(origin, segment / length, length * (1.0 - 1e-4))
+        !self.bvh.occluded(origin, segment / length, length * (1.0 - 1e-4))
     }
 
     /// True when nothing blocks light sample `light` from surface point `from`: the segment to
@@ -311,7 +312,7 @@ impl Scene {
     pub fn sees(&self, from: &SurfaceHit, light: &LightSample) -> bool {
         if light.distant {
             let origin = offset_ray_origin(from.point, from.point_error, from.normal, light.wi);
-            !self.accelerator.occluded(origin, light.wi, f32::INFINITY)
+            !self.bvh.occluded(origin, light.wi, f32::INFINITY)
         } else {
             self.unoccluded(from, light.point, light.point_error, light.normal)
         }
@@ -366,10 +367,10 @@ impl Scene {
         !self.shading_normals.is_empty()
     }
 
-    /// Memory held by the accelerator (BVH or blocks), triangles and vertex normals, in bytes.
+    /// Memory held by the BVH, triangles and vertex normals, in bytes.
     #[must_use]
     pub fn memory_bytes(&self) -> usize {
-        self.accelerator.memory_bytes()
+        self.bvh.memory_bytes()
             + self.triangles.len() * std::mem::size_of::<SceneTriangle>()
             + self.shading_normals.len() * std::mem::size_of::<[Vec3; 3]>()
     }
