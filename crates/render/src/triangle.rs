@@ -124,14 +124,16 @@ impl TriangleVertices {
         let mut u = cx * by - cy * bx;
         let mut v = ax * cy - ay * cx;
         let mut w = bx * ay - by * ax;
-        if u == 0.0 || v == 0.0 || w == 0.0 {
+        // The tests below combine their compares with `|` and `&`, not `||` and `&&`: one branch
+        // each instead of a chain, whose outcome on incoherent rays the predictor cannot learn.
+        if (u == 0.0) | (v == 0.0) | (w == 0.0) {
             let (ax, ay, bx, by, cx, cy) =
                 (f64::from(ax), f64::from(ay), f64::from(bx), f64::from(by), f64::from(cx), f64::from(cy));
             u = (cx * by - cy * bx) as f32;
             v = (ax * cy - ay * cx) as f32;
             w = (bx * ay - by * ax) as f32;
         }
-        if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
+        if ((u < 0.0) | (v < 0.0) | (w < 0.0)) & ((u > 0.0) | (v > 0.0) | (w > 0.0)) {
             return None;
         }
         let determinant = u + v + w;
@@ -143,7 +145,7 @@ impl TriangleVertices {
         let cz = ray.shear_z * c[Z];
         let scaled_t = u * az + v * bz + w * cz;
         let t = scaled_t / determinant;
-        if !(t > 0.0 && t < t_max) {
+        if !((t > 0.0) & (t < t_max)) {
             return None;
         }
         // Reject t within its own rounding error of zero (pbrt 4th ed., section 6.8.7): from an
