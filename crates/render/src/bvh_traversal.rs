@@ -50,7 +50,9 @@ pub(crate) struct SlabRay {
     /// d's sign, so that no slab distance is 0 * inf = NaN. Such an axis's distances then shrink
     /// toward 0, which can only drop a box whose plane lies within 1e-35 of the origin.
     inverse: [f32; 3],
-    /// Where the inverse is negative, so that a box is entered through its largest coordinate.
+    /// Where the inverse is negative, so that a box is entered through its largest coordinate
+    /// (taken from the inverse, not from d < 0, so that a component -0 counts as negative on both
+    /// sides: obvhs's ray disagreed there and missed every box).
     negative: [bool; 3],
     /// The end of the ray's interval (0, t_max).
     t_max: f32,

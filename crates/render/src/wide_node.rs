@@ -78,48 +78,47 @@ impl WideNode {
 /// `triangles` in the order of `cwbvh.primitive_indices`, and the number of inner nodes on the
 /// longest path from the root (1 for a root with only leaves).
 pub(crate) fn wide_nodes(cwbvh: &CwBvh, triangles: &[TriangleVertices]) -> (Vec<WideNode>, usize) {
-    let mut nodes = vec![WideNode::EMPTY; cwbvh.nodes.len()];
+    // Every node after its parent (a depth-first preorder, with an explicit stack: a tree of
+    // unusual depth must not overflow the thread's), so that the reverse order fills children
+    // before their parents.
+    let mut preorder = Vec::with_capacity(cwbvh.nodes.len());
     let mut depth = 0;
-    if !cwbvh.nodes.is_empty() {
-        fill_node(cwbvh, triangles, &mut nodes, 0, 1, &mut depth);
+    let mut unvisited = if cwbvh.nodes.is_empty() { Vec::new() } else { vec![(0u32, 1usize)] };
+    while let Some((index, level)) = unvisited.pop() {
+        depth = depth.max(level);
+        preorder.push(index);
+        let source = &cwbvh.nodes[index as usize];
+        for lane in 0..8 {
+            if source.child_meta[lane] != 0 && source.imask & (1 << lane) != 0 {
+                unvisited.push((source.child_node_index(lane), level + 1));
+            }
+        }
+    }
+    let mut nodes = vec![WideNode::EMPTY; cwbvh.nodes.len()];
+    for &index in preorder.iter().rev() {
+        let source = &cwbvh.nodes[index as usize];
+        let mut node = WideNode::EMPTY;
+        for lane in 0..8 {
+            if source.child_meta[lane] == 0 {
+                continue;
+            }
+            node.occupied |= 1 << lane;
+            let child_box = if source.imask & (1 << lane) != 0 {
+                let child = source.child_node_index(lane);
+                node.inner |= 1 << lane;
+                node.child[lane] = child;
+                nodes[child as usize].bounds()
+            } else {
+                let (first, count) = source.child_primitives(lane);
+                node.child[lane] = first;
+                node.triangles[lane] = count as u8;
+                triangles_box(&triangles[first as usize..(first + count) as usize])
+            };
+            node.set_box(lane, child_box);
+        }
+        nodes[index as usize] = node;
     }
     (nodes, depth)
-}
-
-/// Fills node `index`, `level` inner nodes below the root counting both, and its subtree, and
-/// returns the node's box; `depth` becomes the deepest level seen. The recursion is as deep as
-/// the tree (obvhs's wide trees of a million triangles are about a dozen levels).
-fn fill_node(
-    cwbvh: &CwBvh,
-    triangles: &[TriangleVertices],
-    nodes: &mut [WideNode],
-    index: usize,
-    level: usize,
-    depth: &mut usize,
-) -> [[f32; 3]; 2] {
-    *depth = (*depth).max(level);
-    let source = &cwbvh.nodes[index];
-    let mut node = WideNode::EMPTY;
-    for lane in 0..8 {
-        if source.child_meta[lane] == 0 {
-            continue;
-        }
-        node.occupied |= 1 << lane;
-        let child_box = if source.imask & (1 << lane) != 0 {
-            let child = source.child_node_index(lane);
-            node.inner |= 1 << lane;
-            node.child[lane] = child;
-            fill_node(cwbvh, triangles, nodes, child as usize, level + 1, depth)
-        } else {
-            let (first, count) = source.child_primitives(lane);
-            node.child[lane] = first;
-            node.triangles[lane] = count as u8;
-            triangles_box(&triangles[first as usize..(first + count) as usize])
-        };
-        node.set_box(lane, child_box);
-    }
-    nodes[index] = node;
-    node.bounds()
 }
 
 /// The box around `triangles`' vertices.
