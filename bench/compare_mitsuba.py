@@ -9,6 +9,7 @@ references are also compared with each other as a check that the scenes match.
 
 Usage: python3 bench/compare_mitsuba.py [--variant llvm_ad_rgb] [--spp 16,64,256] [--reference-spp 4096]
        python3 bench/compare_mitsuba.py --samplers [--variant llvm_ad_rgb] [--spp 64] [--runs 2] [--threads 2]
+       ... [--pathlab-arg=--integrator=reference]...   (extra `pathlab render` arguments, every render)
 
 With --samplers it compares the samplers instead, at one sample count: pathlab's independent,
 stratified (default replicas) and sobol (1, 2, 4 and 8 replicas) against Mitsuba's independent, stratified and
@@ -108,7 +109,9 @@ def render_pathlab(binary, spp, seed, folder, mi, extra=(), with_stats=False):
     command = [binary, "render", os.path.join(SCENE_DIR, "cornell-box.toml"), "--spp", str(spp), "--seed", str(seed),
                "--max-depth", "8", "--direct", "mis", "--heuristic", "power", "--rr", "throughput", "--rr-depth", "5",
                "--out", out + ".exr", "--stats-json", out + ".json", *extra]
-    subprocess.run(command, check=True, capture_output=True)
+    finished = subprocess.run(command, capture_output=True, text=True)
+    if finished.returncode != 0:
+        raise SystemExit(f"pathlab render failed ({' '.join(command)}):\n{finished.stderr.strip()}")
     stats = json.load(open(out + ".json"))
     image = np.array(mi.Bitmap(out + ".exr"))[:, :, :3]
     if with_stats:
@@ -134,7 +137,8 @@ def compare_samplers(mi, args):
         render_mitsuba(mi, reference_scene, 1, 0)
         mitsuba_reference, _ = render_mitsuba(mi, reference_scene, args.reference_spp, 999)
         pathlab_reference, _, reference_stats = render_pathlab(
-            args.pathlab, args.reference_spp, 999, folder, mi, ["--sampler", "sobol", *threads], with_stats=True)
+            args.pathlab, args.reference_spp, 999, folder, mi, ["--sampler", "sobol", *threads, *args.pathlab_arg],
+            with_stats=True)
         reference_mse = (reference_stats["estimated_rmse"] or 0.0) ** 2
         agreement = min(rmse(mitsuba_reference, pathlab_reference), rmse(mitsuba_reference[:, ::-1], pathlab_reference))
         print(f"references ({args.reference_spp} spp, Mitsuba multijitter, pathlab sobol): mean radiance Mitsuba "
@@ -151,7 +155,8 @@ def compare_samplers(mi, args):
         # Sobol points with 1 to 8 replicas: what the replicas cost in error.
         pathlab_samplers = [("independent", None), ("stratified", None)] + [("sobol", k) for k in (1, 2, 4, 8)]
         for sampler, replicas in pathlab_samplers:
-            extra = ["--sampler", sampler, *threads] + ([] if replicas is None else ["--replicas", str(replicas)])
+            extra = ["--sampler", sampler, *threads, *args.pathlab_arg] + (
+                [] if replicas is None else ["--replicas", str(replicas)])
             runs = []
             for run in range(args.runs):
                 image, seconds, stats = render_pathlab(args.pathlab, spp, 1 + run, folder, mi, extra, with_stats=True)
@@ -202,6 +207,8 @@ def main():
     parser.add_argument("--samplers", action="store_true", help="compare the samplers at the last --spp")
     parser.add_argument("--runs", type=int, default=2)
     parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--pathlab-arg", action="append", default=[],
+                        help="extra `pathlab render` argument for every render, e.g. --pathlab-arg=--integrator=reference")
     args = parser.parse_args()
     try:
         import mitsuba as mi
@@ -220,7 +227,7 @@ def main():
         scene = mitsuba_scene(mi, materials, groups, folder)
         render_mitsuba(mi, scene, 1, 0)  # warm-up: the llvm variant compiles its kernels here
         mitsuba_reference, _ = render_mitsuba(mi, scene, args.reference_spp, 999)
-        pathlab_reference, _ = render_pathlab(args.pathlab, args.reference_spp, 999, folder, mi)
+        pathlab_reference, _ = render_pathlab(args.pathlab, args.reference_spp, 999, folder, mi, args.pathlab_arg)
         # Sanity: the two renderers must agree on the converged image (possibly mirrored in x).
         agreement = min(rmse(mitsuba_reference, pathlab_reference), rmse(mitsuba_reference[:, ::-1], pathlab_reference))
         print(f"references ({args.reference_spp} spp): mean radiance Mitsuba {mitsuba_reference.mean():.5f}, "
@@ -232,7 +239,7 @@ def main():
                     image, seconds = render_mitsuba(mi, scene, spp, 1)
                     error = rmse(image, mitsuba_reference)
                 else:
-                    image, seconds = render_pathlab(args.pathlab, spp, 1, folder, mi)
+                    image, seconds = render_pathlab(args.pathlab, spp, 1, folder, mi, args.pathlab_arg)
                     error = rmse(image, pathlab_reference)
                 curves[name].append((seconds, error))
                 rows.append((name, spp, seconds, spp * WIDTH * HEIGHT / seconds, error))
