@@ -87,13 +87,6 @@ impl Bvh {
         self.with_stack(|stack| bvh_traversal::occluded(&self.nodes, &self.ordered_triangles, stack, &ray, &sheared))
     }
 
-    /// The scene's index of each triangle in the order of the tree's leaves, where neighbours
-    /// lie close together.
-    #[must_use]
-    pub fn leaf_order(&self) -> &[u32] {
-        &self.triangle_ids
-    }
-
     /// True when `other` has the same tree and the same leaf order: two builds of one mesh must be
     /// equal whatever the number of threads that built them, or renders would depend on it.
     #[must_use]
