@@ -5,8 +5,9 @@
 //! The pieces, one concept a file: a [`scene`] read from a [`scene_file`] through [`obj`] and
 //! [`mtl`] (bytes decoded by [`text`], repairs reported as [`notes`]), intersected through its
 //! [`bvh`] of watertight [`triangle`]s; the [`camera`]; [`material`]s in a local shading
-//! [`frame`], about vertex or geometric normals ([`shading`]); area [`light`]s and the [`environment`] (a constant sky or an
-//! [`environment_map`], chosen by an [`environment_choice`]), picked from a discrete
+//! [`frame`], about vertex or geometric normals ([`shading`]); area [`light`]s and the
+//! [`environment`] (a constant sky or an [`environment_map`], chosen by an
+//! [`environment_choice`]), picked from a discrete
 //! [`distribution`]; warps in [`sampling`]; the [`heuristic`]s and [`strategy`]s gathered in
 //! [`settings`]; the path tracer in [`integrator`] (and its batched twin, the wavefront, chosen
 //! by [`integrator_choice`]), spawning rays with [`offset`] and drawing numbers from the
