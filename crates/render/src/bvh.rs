@@ -12,8 +12,8 @@ use obvhs::cwbvh::builder::build_cwbvh_from_tris;
 use obvhs::triangle::Triangle;
 pub use obvhs::BvhBuildParams;
 
-use crate::bvh_traversal::{self, PendingChild, SlabRay};
-use crate::triangle::{ShearedRay, TriangleHit, TriangleVertices};
+use crate::bvh_traversal::{self, PendingChild, RayQuery};
+use crate::triangle::{TriangleHit, TriangleVertices};
 use crate::wide_node::{self, WideNode};
 
 /// A BVH plus the triangles it indexes, stored in BVH leaf order for locality.
@@ -70,11 +70,9 @@ impl Bvh {
     /// The closest hit along `origin + t direction` for t in (0, `t_max`).
     #[must_use]
     pub fn closest_hit(&self, origin: Vec3, direction: Vec3, t_max: f32) -> Option<BvhHit> {
-        let sheared = ShearedRay::new(origin, direction);
-        let ray = SlabRay::new(origin, direction, t_max);
-        let closest = self.with_stack(|stack| {
-            bvh_traversal::closest_hit(&self.nodes, &self.ordered_triangles, stack, &ray, &sheared)
-        });
+        let query = RayQuery { origin, direction, t_max };
+        let closest =
+            self.with_stack(|stack| bvh_traversal::closest_hit(&self.nodes, &self.ordered_triangles, stack, &query));
         closest.map(|(slot, hit)| BvhHit { triangle: self.triangle_ids[slot], hit })
     }
 
@@ -82,9 +80,8 @@ impl Bvh {
     /// do, so traversal stops at the first.
     #[must_use]
     pub fn occluded(&self, origin: Vec3, direction: Vec3, t_max: f32) -> bool {
-        let sheared = ShearedRay::new(origin, direction);
-        let ray = SlabRay::new(origin, direction, t_max);
-        self.with_stack(|stack| bvh_traversal::occluded(&self.nodes, &self.ordered_triangles, stack, &ray, &sheared))
+        let query = RayQuery { origin, direction, t_max };
+        self.with_stack(|stack| bvh_traversal::occluded(&self.nodes, &self.ordered_triangles, stack, &query))
     }
 
     /// True when `other` has the same tree and the same leaf order: two builds of one mesh must be

@@ -42,9 +42,22 @@ use crate::wide_node::WideNode;
 /// and a box that the ray truly enters at or before its exit (or the closest hit) is never culled.
 const SLAB_WIDENING: f32 = 1.0 + 4.0 * gamma(3);
 
+/// What a query asks about: the segment `origin + t direction` for t in (0, `t_max`). The
+/// traversals prepare it for the slab and triangle tests themselves, so that the preparation is
+/// compiled for the same CPU features as they are (on the baseline it compiles to branches).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct RayQuery {
+    /// Where the ray starts.
+    pub(crate) origin: Vec3,
+    /// Its direction; t is measured in its length.
+    pub(crate) direction: Vec3,
+    /// The end of the segment.
+    pub(crate) t_max: f32,
+}
+
 /// A ray prepared for the slab test: origin, inverse direction, and which axes it travels down.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct SlabRay {
+struct SlabRay {
     origin: [f32; 3],
     /// 1 / d per axis; where that overflows (d is 0 or below about 3e-39), the largest float of
     /// d's sign, so that no slab distance is 0 * inf = NaN. Such an axis's distances then shrink
@@ -58,10 +71,9 @@ pub(crate) struct SlabRay {
     t_max: f32,
 }
 
-impl SlabRay {
-    /// The ray `origin + t direction` for t in (0, `t_max`).
-    #[inline]
-    pub(crate) fn new(origin: Vec3, direction: Vec3, t_max: f32) -> Self {
+impl From<&RayQuery> for SlabRay {
+    #[inline(always)]
+    fn from(&RayQuery { origin, direction, t_max }: &RayQuery) -> Self {
         let inverse = direction.to_array().map(|component| {
             let inverse = 1.0 / component;
             if inverse.is_finite() {
@@ -120,9 +132,9 @@ pub(crate) fn closest_hit(
     nodes: &[WideNode],
     triangles: &[TriangleVertices],
     stack: &mut [PendingChild],
-    ray: &SlabRay,
-    sheared: &ShearedRay,
+    query: &RayQuery,
 ) -> Option<(usize, TriangleHit)> {
+    let (ray, sheared) = (&SlabRay::from(query), &ShearedRay::new(query.origin, query.direction));
     let mut t_max = ray.t_max;
     let mut closest = None;
     let mut pending = 0;
@@ -171,9 +183,9 @@ pub(crate) fn occluded(
     nodes: &[WideNode],
     triangles: &[TriangleVertices],
     stack: &mut [PendingChild],
-    ray: &SlabRay,
-    sheared: &ShearedRay,
+    query: &RayQuery,
 ) -> bool {
+    let (ray, sheared) = (&SlabRay::from(query), &ShearedRay::new(query.origin, query.direction));
     let mut pending = 0;
     let mut current = 0;
     loop {

@@ -19,33 +19,29 @@ pub struct ShearedRay {
     shear_z: f32,
 }
 
+/// The axes that the shear maps to x, y and z, for each dominant axis z.
+const CYCLIC_SHIFT: [[usize; 3]; 3] = [[1, 2, 0], [2, 0, 1], [0, 1, 2]];
+
 impl ShearedRay {
     /// Prepares a ray; `direction` need not be normalised, and t is measured in its length.
+    #[inline]
     #[must_use]
     pub fn new(origin: Vec3, direction: Vec3) -> Self {
+        // The axis of the largest magnitude, ties to the later axis, computed from the compares
+        // without branching: on incoherent rays each branch of an if-chain is a coin toss that
+        // the predictor loses about once a ray (cachegrind's branch simulation).
         let magnitude = direction.abs();
-        let axis_z: u8 = if magnitude.x > magnitude.y {
-            if magnitude.x > magnitude.z {
-                0
-            } else {
-                2
-            }
-        } else if magnitude.y > magnitude.z {
-            1
-        } else {
-            2
-        };
+        let x_beats_y = magnitude.x > magnitude.y;
+        let x_largest = x_beats_y & (magnitude.x > magnitude.z);
+        let y_largest = !x_beats_y & (magnitude.y > magnitude.z);
+        let axis_z = 2 - 2 * u8::from(x_largest) - u8::from(y_largest);
         // The paper also swaps x and y when looking down -z, to keep the winding; intersection
         // here is two-sided, and the swap only flips the sign of every edge function at once,
         // which changes neither t nor the barycentrics. Without it the axes are a cyclic shift,
-        // known at compile time in `intersect_along`. The three cases are written out, so that
-        // they compile to selects rather than to branches on the direction's axes.
-        let Vec3 { x, y, z } = direction;
-        let [along_x, along_y, along_z] = match axis_z {
-            0 => [y, z, x],
-            1 => [z, x, y],
-            _ => [x, y, z],
-        };
+        // known at compile time in `intersect_along`. The components are picked by indexing,
+        // not by `if` or `match`, which LLVM compiles to branches here.
+        let components = direction.to_array();
+        let [along_x, along_y, along_z] = CYCLIC_SHIFT[usize::from(axis_z)].map(|axis| components[axis]);
         Self {
             origin: origin.into(),
             axis_z,
@@ -62,8 +58,7 @@ impl ShearedRay {
     #[inline]
     #[must_use]
     pub fn axes(&self) -> [usize; 3] {
-        let axis_z = usize::from(self.axis_z);
-        [(axis_z + 1) % 3, (axis_z + 2) % 3, axis_z]
+        CYCLIC_SHIFT[usize::from(self.axis_z)]
     }
 
     /// The shear factors: x and y lose `shear_x` and `shear_y` times z, and z is scaled by
