@@ -28,8 +28,8 @@ impl ShearedRay {
     #[must_use]
     pub fn new(origin: Vec3, direction: Vec3) -> Self {
         // The axis of the largest magnitude, ties to the later axis, computed from the compares
-        // without branching: on incoherent rays each branch of an if-chain is a coin toss that
-        // the predictor loses about once a ray (cachegrind's branch simulation).
+        // without branching: on incoherent rays an if-chain here costs about three mispredicted
+        // branches in four rays (cachegrind's branch simulation, diffuse rays on a large mesh).
         let magnitude = direction.abs();
         let x_beats_y = magnitude.x > magnitude.y;
         let x_largest = x_beats_y & (magnitude.x > magnitude.z);
