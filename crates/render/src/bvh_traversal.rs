@@ -44,7 +44,7 @@ const SLAB_WIDENING: f32 = 1.0 + 4.0 * gamma(3);
 
 /// What a query asks about: the segment `origin + t direction` for t in (0, `t_max`). The
 /// traversals prepare it for the slab and triangle tests themselves, so that the preparation is
-/// compiled for the same CPU features as they are (on the baseline it compiles to branches).
+/// compiled for the same CPU features as they are, not for the baseline.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct RayQuery {
     /// Where the ray starts.
