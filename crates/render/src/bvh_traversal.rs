@@ -19,27 +19,38 @@
 //! - its stack holds 32 entries and overwrites the last when full; here it is sized to the
 //!   tree's depth (`stack_size`).
 //!
-//! The node test is plain Rust over the eight children, laid out so that the compiler turns it
-//! into eight-lane vector code (compares collected into a mask). `multiversion` compiles each
-//! traversal for x86-64-v4 (AVX-512), x86-64-v3 (AVX2, FMA) and the baseline, and picks the best
-//! the CPU has at run time, so one binary runs on every x86-64 and on other architectures (where
-//! only the baseline is built). Every version visits a superset of the boxes a ray truly meets
+//! `multiversion` compiles each traversal for x86-64-v4 (AVX-512), x86-64-v3 (AVX2, FMA) and the
+//! baseline, and picks the best the CPU has at run time, so one binary runs on every x86-64 and
+//! on other architectures (where only the baseline is built). The versions for AVX run the node
+//! test in AVX intrinsics, called safely through `pulp`'s token for the feature (`unsafe` is
+//! forbidden here); the baseline runs the same test in plain Rust, which the compiler turns into
+//! vector code too. The two compute the same operations in the same order and return the same
+//! (a test below compares them), every version visits a superset of the boxes a ray truly meets
 //! and then runs the same watertight triangle test in the same order, so every version returns
 //! the same hit.
 
+#[cfg(target_arch = "x86")]
+use std::arch::x86::{__m256, _CMP_LE_OQ};
+#[cfg(target_arch = "x86_64")]
+use std::arch::x86_64::{__m256, _CMP_LE_OQ};
+
 use glam::Vec3;
 use multiversion::multiversion;
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+use pulp::core_arch::x86::Avx;
 
 use crate::offset::gamma;
 use crate::triangle::{ShearedRay, TriangleHit, TriangleVertices};
 use crate::wide_node::WideNode;
 
 /// The factor that widens far slab distances, and the closest hit where it culls boxes, against
-/// rounding. A distance (b - o) * (1 / d) takes three rounded operations, so the computed value
-/// lies within gamma(3) of the true one, relative (pbrt-v4's bound, section 6.8.2): an entry is
-/// at most (1 + g) times the true one, an exit at least (1 - g) times. With the factor
-/// 1 + 4 g, (1 - g)(1 + 4 g)(1 - g) >= 1 + g covers the exit, the product by the factor itself,
-/// and a box that the ray truly enters at or before its exit (or the closest hit) is never culled.
+/// rounding (pbrt-v4's conservative slab test, section 6.8.2). With unit roundoff u, an entry
+/// (b - o) * (1 / d) takes three rounded operations, so it is at most (1 + gamma(3)) times the
+/// true one. An exit is computed as (b - o) * (factor / d), the factor folded into the ray's
+/// inverse (one more rounding), so it is at least factor (1 - u)^4 times the true exit. With the
+/// factor 1 + 4 gamma(3), about 1 + 12 u, the exit keeps (1 + 12 u)(1 - 4 u), about 1 + 8 u,
+/// above the entry's 1 + 3 u: a box that the ray truly enters at or before it leaves (or before
+/// the closest hit, which is widened by the same factor) is never culled.
 const SLAB_WIDENING: f32 = 1.0 + 4.0 * gamma(3);
 
 /// What a query asks about: the segment `origin + t direction` for t in (0, `t_max`). The
@@ -63,6 +74,8 @@ struct SlabRay {
     /// d's sign, so that no slab distance is 0 * inf = NaN. Such an axis's distances then shrink
     /// toward 0, which can only drop a box whose plane lies within 1e-35 of the origin.
     inverse: [f32; 3],
+    /// The inverse times `SLAB_WIDENING`, for exits (where that overflows, the largest float).
+    inverse_far: [f32; 3],
     /// Where the inverse is negative, so that a box is entered through its largest coordinate
     /// (taken from the inverse, not from d < 0, so that a component -0 counts as negative on both
     /// sides: obvhs's ray disagreed there and missed every box).
@@ -74,15 +87,29 @@ struct SlabRay {
 impl From<&RayQuery> for SlabRay {
     #[inline(always)]
     fn from(&RayQuery { origin, direction, t_max }: &RayQuery) -> Self {
-        let inverse = direction.to_array().map(|component| {
-            let inverse = 1.0 / component;
-            if inverse.is_finite() {
-                inverse
-            } else {
-                f32::MAX.copysign(inverse)
-            }
-        });
-        Self { origin: origin.to_array(), inverse, negative: inverse.map(|inverse| inverse < 0.0), t_max }
+        let finite = |value: f32| if value.is_finite() { value } else { f32::MAX.copysign(value) };
+        let inverse = direction.to_array().map(|component| finite(1.0 / component));
+        Self {
+            origin: origin.to_array(),
+            inverse,
+            inverse_far: inverse.map(|inverse| finite(inverse * SLAB_WIDENING)),
+            negative: inverse.map(|inverse| inverse < 0.0),
+            t_max,
+        }
+    }
+}
+
+impl SlabRay {
+    /// The planes of `node`'s child boxes through which the ray enters them, per axis.
+    #[inline(always)]
+    fn near_planes<'node>(&self, node: &'node WideNode) -> [&'node [f32; 8]; 3] {
+        [0, 1, 2].map(|axis| &node.bounds[usize::from(self.negative[axis])][axis])
+    }
+
+    /// The planes through which it leaves them.
+    #[inline(always)]
+    fn far_planes<'node>(&self, node: &'node WideNode) -> [&'node [f32; 8]; 3] {
+        [0, 1, 2].map(|axis| &node.bounds[usize::from(!self.negative[axis])][axis])
     }
 }
 
@@ -134,6 +161,38 @@ pub(crate) fn closest_hit(
     stack: &mut [PendingChild],
     query: &RayQuery,
 ) -> Option<(usize, TriangleHit)> {
+    // `target_cfg_f!` is decided per version at compile time (`selected_target!()`'s feature
+    // lookup ran at every query, about 1 000 instructions); the token's check is one load.
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    if multiversion::target::target_cfg_f!(target_feature = "avx") {
+        if let Some(avx) = Avx::try_new() {
+            return closest_hit_with(avx, nodes, triangles, stack, query);
+        }
+    }
+    portable_closest_hit(nodes, triangles, stack, query)
+}
+
+/// [`closest_hit`] with the portable node test, kept out of line so that the versions compiled for
+/// AVX hold only their own traversal.
+#[inline(never)]
+fn portable_closest_hit(
+    nodes: &[WideNode],
+    triangles: &[TriangleVertices],
+    stack: &mut [PendingChild],
+    query: &RayQuery,
+) -> Option<(usize, TriangleHit)> {
+    closest_hit_with(PortableNodeTest, nodes, triangles, stack, query)
+}
+
+/// The body of [`closest_hit`], with `node_test`.
+#[inline(always)]
+fn closest_hit_with(
+    node_test: impl NodeTest,
+    nodes: &[WideNode],
+    triangles: &[TriangleVertices],
+    stack: &mut [PendingChild],
+    query: &RayQuery,
+) -> Option<(usize, TriangleHit)> {
     let (ray, sheared) = (&SlabRay::from(query), &ShearedRay::new(query.origin, query.direction));
     let mut t_max = ray.t_max;
     let mut closest = None;
@@ -150,7 +209,7 @@ pub(crate) fn closest_hit(
             }
         } else {
             let node = &nodes[current.index as usize];
-            let (hit_lanes, t_entry) = child_hits(node, ray, t_max);
+            let (hit_lanes, t_entry) = node_test.child_hits(node, ray, t_max);
             if hit_lanes != 0 {
                 current = nearest_pushing_the_rest(stack, &mut pending, node, hit_lanes, &t_entry);
                 continue;
@@ -185,21 +244,54 @@ pub(crate) fn occluded(
     stack: &mut [PendingChild],
     query: &RayQuery,
 ) -> bool {
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    if multiversion::target::target_cfg_f!(target_feature = "avx") {
+        if let Some(avx) = Avx::try_new() {
+            return occluded_with(avx, nodes, triangles, stack, query);
+        }
+    }
+    portable_occluded(nodes, triangles, stack, query)
+}
+
+/// [`occluded`] with the portable node test, kept out of line so that the versions compiled for
+/// AVX hold only their own traversal.
+#[inline(never)]
+fn portable_occluded(
+    nodes: &[WideNode],
+    triangles: &[TriangleVertices],
+    stack: &mut [PendingChild],
+    query: &RayQuery,
+) -> bool {
+    occluded_with(PortableNodeTest, nodes, triangles, stack, query)
+}
+
+/// The body of [`occluded`], with `node_test`.
+#[inline(always)]
+fn occluded_with(
+    node_test: impl NodeTest,
+    nodes: &[WideNode],
+    triangles: &[TriangleVertices],
+    stack: &mut [PendingChild],
+    query: &RayQuery,
+) -> bool {
     let (ray, sheared) = (&SlabRay::from(query), &ShearedRay::new(query.origin, query.direction));
     let mut pending = 0;
     let mut current = 0;
     loop {
         let node = &nodes[current];
-        let (hit_lanes, t_entry) = child_hits(node, ray, ray.t_max);
-        let mut blocked = false;
-        for_each_lane(hit_lanes & !u32::from(node.inner), |lane| {
+        let (hit_lanes, t_entry) = node_test.child_hits(node, ray, ray.t_max);
+        // A plain loop, not a closure or `Iterator::any`: LLVM left those out of line, compiled
+        // for the baseline instead of for this traversal's CPU features.
+        let mut leaf_lanes = hit_lanes & !u32::from(node.inner);
+        while leaf_lanes != 0 {
+            let lane = leaf_lanes.trailing_zeros() as usize;
+            leaf_lanes &= leaf_lanes - 1;
             let first = node.child[lane] as usize;
-            let slots = first..first + usize::from(node.triangles[lane]);
-            blocked =
-                blocked || triangles[slots].iter().any(|triangle| triangle.intersect(sheared, ray.t_max).is_some());
-        });
-        if blocked {
-            return true;
+            for triangle in &triangles[first..first + usize::from(node.triangles[lane])] {
+                if triangle.intersect(sheared, ray.t_max).is_some() {
+                    return true;
+                }
+            }
         }
         let inner_lanes = hit_lanes & u32::from(node.inner);
         if inner_lanes != 0 {
@@ -264,40 +356,74 @@ fn for_each_lane(lanes: u32, mut visit: impl FnMut(usize)) {
     }
 }
 
-/// Which children of `node` the ray meets in (0, `t_max`), as a mask of child slots, and where it
-/// enters each child's box (both conservative: `SLAB_WIDENING`).
-#[inline(always)]
-fn child_hits(node: &WideNode, ray: &SlabRay, t_max: f32) -> (u32, [f32; 8]) {
-    let near_far = |min: &'_ [f32; 8], max: &'_ [f32; 8], negative: bool| {
-        if negative {
-            (*max, *min)
-        } else {
-            (*min, *max)
+/// A node test: which children of `node` the ray meets in (0, `t_max`), as a mask of child
+/// slots, and where it enters each child's box (both conservative: `SLAB_WIDENING`). Every
+/// implementation computes the same operations in the same order, so they return the same.
+trait NodeTest: Copy {
+    /// The children's mask and entry distances.
+    fn child_hits(self, node: &WideNode, ray: &SlabRay, t_max: f32) -> (u32, [f32; 8]);
+}
+
+/// The node test in plain Rust, for every target.
+#[derive(Clone, Copy)]
+struct PortableNodeTest;
+
+impl NodeTest for PortableNodeTest {
+    #[inline(always)]
+    fn child_hits(self, node: &WideNode, ray: &SlabRay, t_max: f32) -> (u32, [f32; 8]) {
+        let [near_x, near_y, near_z] = ray.near_planes(node);
+        let [far_x, far_y, far_z] = ray.far_planes(node);
+        let [origin_x, origin_y, origin_z] = ray.origin;
+        let [inverse_x, inverse_y, inverse_z] = ray.inverse;
+        let [far_inverse_x, far_inverse_y, far_inverse_z] = ray.inverse_far;
+        let t_max = t_max * SLAB_WIDENING;
+        // One loop over the eight children with every operand a plain array element, which the
+        // compiler turns into eight-lane code.
+        let mut hit_lanes = 0u32;
+        let mut entries = [0.0; 8];
+        for lane in 0..8 {
+            let t_near = larger(
+                larger((near_x[lane] - origin_x) * inverse_x, (near_y[lane] - origin_y) * inverse_y),
+                larger((near_z[lane] - origin_z) * inverse_z, 0.0),
+            );
+            let t_far = smaller(
+                smaller((far_x[lane] - origin_x) * far_inverse_x, (far_y[lane] - origin_y) * far_inverse_y),
+                smaller((far_z[lane] - origin_z) * far_inverse_z, t_max),
+            );
+            entries[lane] = t_near;
+            hit_lanes |= u32::from(t_near <= t_far) << lane;
         }
-    };
-    let (near_x, far_x) = near_far(&node.min_x, &node.max_x, ray.negative[0]);
-    let (near_y, far_y) = near_far(&node.min_y, &node.max_y, ray.negative[1]);
-    let (near_z, far_z) = near_far(&node.min_z, &node.max_z, ray.negative[2]);
-    let [origin_x, origin_y, origin_z] = ray.origin;
-    let [inverse_x, inverse_y, inverse_z] = ray.inverse;
-    // One loop over the eight children with every operand a plain array element, which the
-    // compiler turns into eight-lane code.
-    let mut hit_lanes = 0u32;
-    let mut entries = [0.0; 8];
-    for lane in 0..8 {
-        let t_near = larger(
-            larger((near_x[lane] - origin_x) * inverse_x, (near_y[lane] - origin_y) * inverse_y),
-            larger((near_z[lane] - origin_z) * inverse_z, 0.0),
-        );
-        let t_far = smaller(
-            smaller((far_x[lane] - origin_x) * inverse_x, (far_y[lane] - origin_y) * inverse_y),
-            smaller((far_z[lane] - origin_z) * inverse_z, t_max),
-        ) * SLAB_WIDENING;
-        entries[lane] = t_near;
-        hit_lanes |= u32::from(t_near <= t_far) << lane;
+        // Empty slots have empty boxes, but no box is worth testing there.
+        (hit_lanes & u32::from(node.occupied), entries)
     }
-    // Empty slots have empty boxes, but no box is worth testing there.
-    (hit_lanes & u32::from(node.occupied), entries)
+}
+
+/// The node test in AVX intrinsics. LLVM reduces the portable test's eight compares to a mask
+/// with a chain of seven shuffles and ors, on the path from a node's load to the next; here it
+/// is one `vmovmskps`.
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+impl NodeTest for Avx {
+    #[inline(always)]
+    fn child_hits(self, node: &WideNode, ray: &SlabRay, t_max: f32) -> (u32, [f32; 8]) {
+        let [near_x, near_y, near_z] = ray.near_planes(node).map(|plane| pulp::cast::<_, __m256>(*plane));
+        let [far_x, far_y, far_z] = ray.far_planes(node).map(|plane| pulp::cast::<_, __m256>(*plane));
+        let [origin_x, origin_y, origin_z] = ray.origin.map(|value| self._mm256_set1_ps(value));
+        let [inverse_x, inverse_y, inverse_z] = ray.inverse.map(|value| self._mm256_set1_ps(value));
+        let [far_inverse_x, far_inverse_y, far_inverse_z] = ray.inverse_far.map(|value| self._mm256_set1_ps(value));
+        let distance = |plane, origin, inverse| self._mm256_mul_ps(self._mm256_sub_ps(plane, origin), inverse);
+        // `_mm256_max_ps(a, b)` is `larger(a, b)` lane by lane (b where either is NaN), and
+        // `_mm256_min_ps` is `smaller`.
+        let t_near = self._mm256_max_ps(
+            self._mm256_max_ps(distance(near_x, origin_x, inverse_x), distance(near_y, origin_y, inverse_y)),
+            self._mm256_max_ps(distance(near_z, origin_z, inverse_z), self._mm256_setzero_ps()),
+        );
+        let t_far = self._mm256_min_ps(
+            self._mm256_min_ps(distance(far_x, origin_x, far_inverse_x), distance(far_y, origin_y, far_inverse_y)),
+            self._mm256_min_ps(distance(far_z, origin_z, far_inverse_z), self._mm256_set1_ps(t_max * SLAB_WIDENING)),
+        );
+        let hit_lanes = self._mm256_movemask_ps(self._mm256_cmp_ps::<_CMP_LE_OQ>(t_near, t_far)) as u32;
+        (hit_lanes & u32::from(node.occupied), pulp::cast(t_near))
+    }
 }
 
 /// `a` if it is larger, else `b`: one `max` instruction (`f32::max` also orders NaN, which costs
@@ -318,5 +444,80 @@ fn smaller(a: f32, b: f32) -> f32 {
         a
     } else {
         b
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampler::SampleStream;
+
+    /// A node whose occupied slots hold random boxes around [-4, 4]^3 on a grid of quarters, so
+    /// that ray origins (on the same grid) often lie exactly on a box's plane; some boxes are
+    /// flat along an axis, and about one slot in five is empty.
+    fn random_node(stream: &mut SampleStream) -> WideNode {
+        let mut node = WideNode::EMPTY;
+        let mut coordinate = || (stream.next_1d() * 32.0).floor() * 0.25 - 4.0;
+        for lane in 0..8 {
+            if coordinate() < -3.2 {
+                continue;
+            }
+            node.occupied |= 1 << lane;
+            for axis in 0..3 {
+                let (a, b) = (coordinate(), coordinate());
+                node.bounds[0][axis][lane] = a.min(b);
+                node.bounds[1][axis][lane] = a.max(b);
+            }
+        }
+        node
+    }
+
+    /// A ray from a grid point, in a random direction, one in four with a component +0 or -0
+    /// (an inverse of the largest float) and one in eight along an axis.
+    fn random_ray(stream: &mut SampleStream, index: u64) -> RayQuery {
+        let mut coordinate = || (stream.next_1d() * 32.0).floor() * 0.25 - 4.0;
+        let origin = Vec3::new(coordinate(), coordinate(), coordinate());
+        let mut direction = Vec3::new(stream.next_1d(), stream.next_1d(), stream.next_1d()) - 0.5;
+        match index % 8 {
+            0 => direction.x = 0.0,
+            1 => direction.y = -0.0,
+            2 => direction = Vec3::new(0.0, -0.0, direction.z.signum()),
+            _ => {}
+        }
+        let t_max = if index.is_multiple_of(3) { f32::INFINITY } else { 8.0 * stream.next_1d() };
+        RayQuery { origin, direction, t_max }
+    }
+
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    #[test]
+    fn the_avx_node_test_returns_what_the_portable_one_returns() {
+        let avx = Avx::try_new().expect("this test compares the AVX node test with the portable one: it needs AVX");
+        let (mut lanes_tested, mut lanes_hit) = (0u32, 0u32);
+        for index in 0..50_000 {
+            let mut stream = SampleStream::new(11, index, 0);
+            let node = random_node(&mut stream);
+            let mut query = random_ray(&mut stream, index);
+            let ray = SlabRay::from(&query);
+            if index % 5 == 4 {
+                // A closest hit just before a box's entry, which only the widening keeps.
+                let (lanes, entries) = PortableNodeTest.child_hits(&node, &ray, f32::INFINITY);
+                if lanes != 0 && entries[lanes.trailing_zeros() as usize] > 0.0 {
+                    query.t_max = f32::from_bits(entries[lanes.trailing_zeros() as usize].to_bits() - 1);
+                }
+            }
+            let (portable_lanes, portable_entries) = PortableNodeTest.child_hits(&node, &ray, query.t_max);
+            let (avx_lanes, avx_entries) = avx.child_hits(&node, &ray, query.t_max);
+            assert_eq!(portable_lanes, avx_lanes, "node {node:?}, ray {query:?}");
+            for lane in 0..8 {
+                if avx_lanes & (1 << lane) != 0 {
+                    assert_eq!(portable_entries[lane].to_bits(), avx_entries[lane].to_bits(), "lane {lane}");
+                }
+            }
+            lanes_tested += node.occupied.count_ones();
+            lanes_hit += avx_lanes.count_ones();
+        }
+        // Both outcomes must be common, or the comparison says little (about 27 000 of the
+        // 320 000 boxes are hit).
+        assert!(lanes_hit > 10_000 && lanes_tested - lanes_hit > 10_000, "{lanes_hit} of {lanes_tested} hit");
     }
 }

@@ -20,18 +20,11 @@ use crate::triangle::TriangleVertices;
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(64))]
 pub(crate) struct WideNode {
-    /// Child boxes' smallest x.
-    pub(crate) min_x: [f32; 8],
-    /// Child boxes' smallest y.
-    pub(crate) min_y: [f32; 8],
-    /// Child boxes' smallest z.
-    pub(crate) min_z: [f32; 8],
-    /// Child boxes' largest x.
-    pub(crate) max_x: [f32; 8],
-    /// Child boxes' largest y.
-    pub(crate) max_y: [f32; 8],
-    /// Child boxes' largest z.
-    pub(crate) max_z: [f32; 8],
+    /// The children's boxes: `bounds[0][axis]` their smallest coordinates along `axis`,
+    /// `bounds[1][axis]` their largest, lane i for child slot i. Indexed rather than named, so
+    /// that a ray picks the planes it enters and leaves by its direction's signs, without a
+    /// branch or a select.
+    pub(crate) bounds: [[[f32; 8]; 3]; 2],
     /// An inner child's index in the node array, or a leaf child's first triangle slot.
     pub(crate) child: [u32; 8],
     /// A leaf child's number of triangles (1 to 3 in obvhs's CWBVH), 0 for an inner child.
@@ -44,13 +37,8 @@ pub(crate) struct WideNode {
 
 impl WideNode {
     /// A node without children.
-    const EMPTY: Self = Self {
-        min_x: [f32::INFINITY; 8],
-        min_y: [f32::INFINITY; 8],
-        min_z: [f32::INFINITY; 8],
-        max_x: [f32::NEG_INFINITY; 8],
-        max_y: [f32::NEG_INFINITY; 8],
-        max_z: [f32::NEG_INFINITY; 8],
+    pub(crate) const EMPTY: Self = Self {
+        bounds: [[[f32::INFINITY; 8]; 3], [[f32::NEG_INFINITY; 8]; 3]],
         child: [0; 8],
         triangles: [0; 8],
         occupied: 0,
@@ -58,19 +46,19 @@ impl WideNode {
     };
 
     /// Stores `bounds` (min, max) as slot `lane`'s box.
-    fn set_box(&mut self, lane: usize, [min, max]: [[f32; 3]; 2]) {
-        (self.min_x[lane], self.min_y[lane], self.min_z[lane]) = (min[0], min[1], min[2]);
-        (self.max_x[lane], self.max_y[lane], self.max_z[lane]) = (max[0], max[1], max[2]);
+    fn set_box(&mut self, lane: usize, bounds: [[f32; 3]; 2]) {
+        for (planes, corner) in self.bounds.iter_mut().zip(bounds) {
+            for (plane, coordinate) in planes.iter_mut().zip(corner) {
+                plane[lane] = coordinate;
+            }
+        }
     }
 
     /// The box around every child of this node.
     fn bounds(&self) -> [[f32; 3]; 2] {
         let lowest = |lanes: &[f32; 8]| lanes.iter().copied().fold(f32::INFINITY, f32::min);
         let highest = |lanes: &[f32; 8]| lanes.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-        [
-            [lowest(&self.min_x), lowest(&self.min_y), lowest(&self.min_z)],
-            [highest(&self.max_x), highest(&self.max_y), highest(&self.max_z)],
-        ]
+        [self.bounds[0].each_ref().map(lowest), self.bounds[1].each_ref().map(highest)]
     }
 }
 
