@@ -40,7 +40,7 @@ use multiversion::multiversion;
 use pulp::core_arch::x86::Avx;
 
 use crate::offset::gamma;
-use crate::triangle::{ShearedRay, TriangleHit, TriangleVertices};
+use crate::triangle::{larger, smaller, ShearedRay, TriangleHit, TriangleVertices};
 use crate::wide_node::WideNode;
 
 /// The factor that widens far slab distances, and the closest hit where it culls boxes, against
@@ -423,27 +423,6 @@ impl NodeTest for Avx {
         );
         let hit_lanes = self._mm256_movemask_ps(self._mm256_cmp_ps::<_CMP_LE_OQ>(t_near, t_far)) as u32;
         (hit_lanes & u32::from(node.occupied), pulp::cast(t_near))
-    }
-}
-
-/// `a` if it is larger, else `b`: one `max` instruction (`f32::max` also orders NaN, which costs
-/// a blend; a NaN slab distance here only comes from a NaN ray, which the renderer never traces).
-#[inline(always)]
-fn larger(a: f32, b: f32) -> f32 {
-    if a > b {
-        a
-    } else {
-        b
-    }
-}
-
-/// `a` if it is smaller, else `b`.
-#[inline(always)]
-fn smaller(a: f32, b: f32) -> f32 {
-    if a < b {
-        a
-    } else {
-        b
     }
 }
 

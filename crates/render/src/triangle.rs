@@ -128,7 +128,12 @@ impl TriangleVertices {
             v = (ax * cy - ay * cx) as f32;
             w = (bx * ay - by * ax) as f32;
         }
-        if ((u < 0.0) | (v < 0.0) | (w < 0.0)) & ((u > 0.0) | (v > 0.0) | (w > 0.0)) {
+        // Outside where some edge function is negative and another positive. Asked of the
+        // smallest and the largest (a min and a max each), the two compares become one branch;
+        // as three compares each, LLVM branched on each half.
+        let smallest = smaller(smaller(u, v), w);
+        let largest = larger(larger(u, v), w);
+        if (smallest < 0.0) & (largest > 0.0) {
             return None;
         }
         let determinant = u + v + w;
@@ -195,6 +200,28 @@ impl TriangleVertices {
             f64::EPSILON * 0.5,
         );
         (t > delta_t).then_some(t as f32).filter(|&t| t > 0.0)
+    }
+}
+
+/// `a` if it is larger, else `b`: one `max` instruction (`f32::max` also orders NaN, which costs
+/// a blend; the edge functions and slab distances it compares are only NaN for a NaN ray, which
+/// the renderer never traces).
+#[inline(always)]
+pub(crate) fn larger(a: f32, b: f32) -> f32 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+/// `a` if it is smaller, else `b`: one `min` instruction.
+#[inline(always)]
+pub(crate) fn smaller(a: f32, b: f32) -> f32 {
+    if a < b {
+        a
+    } else {
+        b
     }
 }
 
