@@ -150,7 +150,7 @@ impl TriangleVertices {
         }
         // Reject t within its own rounding error of zero (pbrt 4th ed., section 6.8.7): from an
         // origin on the triangle's plane, rounding alone can put a hit at a tiny positive t.
-        let magnitude = |values: [f32; 3]| f64::from(values.map(f32::abs).into_iter().fold(0.0, f32::max));
+        let magnitude = |values: [f32; 3]| f64::from(values.map(f32::abs).into_iter().fold(0.0, larger));
         let delta_t = t_error_bound(
             [magnitude([ax, bx, cx]), magnitude([ay, by, cy]), magnitude([az, bz, cz]), magnitude([u, v, w])],
             f64::from(determinant),
@@ -204,8 +204,8 @@ impl TriangleVertices {
 }
 
 /// `a` if it is larger, else `b`: one `max` instruction (`f32::max` also orders NaN, which costs
-/// a blend; the edge functions and slab distances it compares are only NaN for a NaN ray, which
-/// the renderer never traces).
+/// a compare and a blend; the slab distances, edge functions and magnitudes compared with it are
+/// only NaN for a NaN ray, which the renderer never traces).
 #[inline(always)]
 pub(crate) fn larger(a: f32, b: f32) -> f32 {
     if a > b {
