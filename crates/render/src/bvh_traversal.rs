@@ -399,8 +399,8 @@ impl NodeTest for PortableNodeTest {
 }
 
 /// The node test in AVX intrinsics. LLVM reduces the portable test's eight compares to a mask
-/// with a chain of seven shuffles and ors, on the path from a node's load to the next; here it
-/// is one `vmovmskps`.
+/// with an `and` and a chain of six shuffles and `or`s, on the path from a node's load to the
+/// next; here it is one `vmovmskps`.
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 impl NodeTest for Avx {
     #[inline(always)]
@@ -451,8 +451,8 @@ mod tests {
         node
     }
 
-    /// A ray from a grid point, in a random direction, one in four with a component +0 or -0
-    /// (an inverse of the largest float) and one in eight along an axis.
+    /// A ray from a grid point, in a random direction; three in eight have a component +0 or -0
+    /// (an inverse of the largest float), one of those three along an axis.
     fn random_ray(stream: &mut SampleStream, index: u64) -> RayQuery {
         let mut coordinate = || (stream.next_1d() * 32.0).floor() * 0.25 - 4.0;
         let origin = Vec3::new(coordinate(), coordinate(), coordinate());
