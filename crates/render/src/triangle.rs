@@ -128,9 +128,9 @@ impl TriangleVertices {
             v = (ax * cy - ay * cx) as f32;
             w = (bx * ay - by * ax) as f32;
         }
-        // Outside where some edge function is negative and another positive. Asked of the
-        // smallest and the largest (a min and a max each), the two compares become one branch;
-        // as three compares each, LLVM branched on each half.
+        // Outside where some edge function is negative and another positive, asked of the
+        // smallest and the largest: two `min`s, two `max`es and two compares, fewer instructions
+        // than six compares and their `or`s (LLVM branches on each half either way).
         let smallest = smaller(smaller(u, v), w);
         let largest = larger(larger(u, v), w);
         if (smallest < 0.0) & (largest > 0.0) {
