@@ -431,12 +431,17 @@ mod tests {
     use super::*;
     use crate::sampler::SampleStream;
 
+    /// A coordinate in [-4, 4) on a grid of quarters.
+    fn grid_coordinate(stream: &mut SampleStream) -> f32 {
+        (stream.next_1d() * 32.0).floor() * 0.25 - 4.0
+    }
+
     /// A node whose occupied slots hold random boxes around [-4, 4]^3 on a grid of quarters, so
     /// that ray origins (on the same grid) often lie exactly on a box's plane; some boxes are
     /// flat along an axis, and about one slot in five is empty.
     fn random_node(stream: &mut SampleStream) -> WideNode {
         let mut node = WideNode::EMPTY;
-        let mut coordinate = || (stream.next_1d() * 32.0).floor() * 0.25 - 4.0;
+        let mut coordinate = || grid_coordinate(stream);
         for lane in 0..8 {
             if coordinate() < -3.2 {
                 continue;
@@ -454,7 +459,7 @@ mod tests {
     /// A ray from a grid point, in a random direction; three in eight have a component +0 or -0
     /// (an inverse of the largest float), one of those three along an axis.
     fn random_ray(stream: &mut SampleStream, index: u64) -> RayQuery {
-        let mut coordinate = || (stream.next_1d() * 32.0).floor() * 0.25 - 4.0;
+        let mut coordinate = || grid_coordinate(stream);
         let origin = Vec3::new(coordinate(), coordinate(), coordinate());
         let mut direction = Vec3::new(stream.next_1d(), stream.next_1d(), stream.next_1d()) - 0.5;
         match index % 8 {
