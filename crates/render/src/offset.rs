@@ -29,39 +29,38 @@ pub fn interpolate_with_error(vertices: &[Vec3; 3], barycentric: Vec3) -> (Vec3,
 #[must_use]
 pub fn offset_ray_origin(point: Vec3, point_error: Vec3, normal: Vec3, direction: Vec3) -> Vec3 {
     let distance = normal.abs().dot(point_error);
-    let mut offset = normal * distance;
-    if direction.dot(normal) < 0.0 {
-        offset = -offset;
-    }
+    // -(n d) and n (-d) are the same float (rounding is symmetric), so the side is chosen on the
+    // scalar, where it compiles to a select.
+    let signed_distance = if direction.dot(normal) < 0.0 { -distance } else { distance };
+    let offset = normal * signed_distance;
     let moved = point + offset;
     // Round away from the surface so that the addition itself cannot land back on it.
-    Vec3::from_array(std::array::from_fn(|axis| {
-        if offset[axis] > 0.0 {
-            next_float_up(moved[axis])
-        } else if offset[axis] < 0.0 {
-            next_float_down(moved[axis])
-        } else {
-            moved[axis]
-        }
-    }))
+    Vec3::from_array(std::array::from_fn(|axis| next_float_toward(moved[axis], offset[axis])))
 }
 
-/// The smallest float greater than `value`.
+/// `value` moved to the next float in the direction of `toward`'s sign: [`f32::next_up`] when
+/// `toward` is positive, [`f32::next_down`] when it is negative, `value` itself when it is zero
+/// or NaN. The signs of a ray's offset are as good as random, so the step is computed on the bits
+/// with masks: `if`s here compile to branches, which then mispredict.
 #[must_use]
-pub fn next_float_up(value: f32) -> f32 {
-    if value.is_infinite() && value > 0.0 {
-        return value;
-    }
-    let value = if value == -0.0 { 0.0 } else { value };
+pub fn next_float_toward(value: f32, toward: f32) -> f32 {
+    const SIGN: u32 = 0x8000_0000;
+    const INFINITY: u32 = 0x7F80_0000;
+    let mask = |condition: bool| u32::from(condition).wrapping_neg();
     let bits = value.to_bits();
-    let next = if value >= 0.0 { bits + 1 } else { bits - 1 };
-    f32::from_bits(next)
-}
-
-/// The largest float less than `value`.
-#[must_use]
-pub fn next_float_down(value: f32) -> f32 {
-    -next_float_up(-value)
+    let (up, down) = (toward > 0.0, toward < 0.0);
+    // A zero steps as +0 upward and as -0 downward, so that either reaches the smallest
+    // subnormal of the step's sign.
+    let is_zero = mask(bits & !SIGN == 0);
+    let start = (bits & !is_zero) | (mask(down) & SIGN & is_zero);
+    // Floats of one sign are ordered as their bits: upward is +1 on a positive float's bits and
+    // -1 on a negative one's, downward the opposite.
+    let step = u32::from(up).wrapping_sub(u32::from(down));
+    let negative = mask(start & SIGN != 0);
+    let stepped = start.wrapping_add((step ^ negative).wrapping_sub(negative));
+    // A NaN stays, and so does an infinity stepped outward (its next bits are a NaN's).
+    let keep = mask(!(up | down) | (bits & !SIGN > INFINITY) | (stepped & !SIGN > INFINITY));
+    f32::from_bits((bits & keep) | (stepped & !keep))
 }
 
 #[cfg(test)]
@@ -86,9 +85,38 @@ mod tests {
     }
 
     #[test]
-    fn next_float_steps_one_ulp() {
-        assert_eq!(next_float_up(1.0), 1.0 + f32::EPSILON);
-        assert_eq!(next_float_down(1.0), 1.0 - f32::EPSILON / 2.0);
-        assert!(next_float_up(-0.0) > 0.0);
+    fn next_float_toward_is_next_up_or_next_down() {
+        let mut values = vec![
+            0.0f32,
+            -0.0,
+            1.0,
+            -1.0,
+            f32::MIN_POSITIVE,
+            -f32::MIN_POSITIVE,
+            f32::from_bits(1),
+            f32::from_bits(0x8000_0001),
+            f32::MAX,
+            f32::MIN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            f32::from_bits(0x7FFF_FFFF),
+            f32::from_bits(0xFF80_0001),
+        ];
+        // Every exponent, both signs, by a fixed linear congruential sequence of bit patterns.
+        let mut state = 0x2545_F491_u32;
+        values.extend((0..20_000).map(|_| {
+            state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            f32::from_bits(state)
+        }));
+        for value in values {
+            let bits = |toward: f32| next_float_toward(value, toward).to_bits();
+            assert_eq!(bits(0.5), value.next_up().to_bits(), "{value:e} up");
+            assert_eq!(bits(-2.0), value.next_down().to_bits(), "{value:e} down");
+            assert_eq!(bits(f32::MIN_POSITIVE), value.next_up().to_bits(), "{value:e} up");
+            for still in [0.0, -0.0, f32::NAN] {
+                assert_eq!(bits(still), value.to_bits(), "{value:e} still");
+            }
+        }
     }
 }
