@@ -49,17 +49,18 @@ pub fn next_float_toward(value: f32, toward: f32) -> f32 {
     let mask = |condition: bool| u32::from(condition).wrapping_neg();
     let bits = value.to_bits();
     let (up, down) = (toward > 0.0, toward < 0.0);
-    // A zero steps as +0 upward and as -0 downward, so that either reaches the smallest
-    // subnormal of the step's sign.
-    let is_zero = mask(bits & !SIGN == 0);
+    // A zero that moves steps as +0 upward and as -0 downward, so that either reaches the
+    // smallest subnormal of the step's sign.
+    let is_zero = mask(bits & !SIGN == 0) & mask(up | down);
     let start = (bits & !is_zero) | (mask(down) & SIGN & is_zero);
     // Floats of one sign are ordered as their bits: upward is +1 on a positive float's bits and
-    // -1 on a negative one's, downward the opposite.
+    // -1 on a negative one's, downward the opposite, and no step at all is 0. (Whether `toward`
+    // is 0 is a coin toss on axis-aligned walls, so it only ever enters through the step.)
     let step = u32::from(up).wrapping_sub(u32::from(down));
     let negative = mask(start & SIGN != 0);
     let stepped = start.wrapping_add((step ^ negative).wrapping_sub(negative));
     // A NaN stays, and so does an infinity stepped outward (its next bits are a NaN's).
-    let keep = mask(!(up | down) | (bits & !SIGN > INFINITY) | (stepped & !SIGN > INFINITY));
+    let keep = mask((bits & !SIGN > INFINITY) | (stepped & !SIGN > INFINITY));
     f32::from_bits((bits & keep) | (stepped & !keep))
 }
 
