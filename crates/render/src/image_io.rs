@@ -44,12 +44,20 @@ pub fn write_image(path: &Path, width: u32, height: u32, pixels: &[[f32; 3]], ex
     let format = ImageFormat::from_path(path)?;
     write_through_temporary(path, |temporary| match format {
         ImageFormat::Exr => {
+            use exr::prelude::{Encoding, Image, LineOrder, SpecificChannels, Vec2, WritableImage};
             let row = width as usize;
-            exr::prelude::write_rgb_file(temporary, row, height as usize, |x, y| {
+            let channels = SpecificChannels::rgb(|Vec2(x, y): Vec2<usize>| {
                 let [red, green, blue] = pixels[y * row + x];
                 (red, green, blue)
-            })
-            .map_err(|error| error.to_string())
+            });
+            // exr's default encoding, with its tiles stored in increasing order: they are
+            // compressed in parallel, and in "unspecified" order each is stored as it finishes,
+            // which makes a different file of the same pixels from run to run.
+            let encoding = Encoding { line_order: LineOrder::Increasing, ..Encoding::FAST_LOSSLESS };
+            Image::from_encoded_channels((row, height as usize), encoding, channels)
+                .write()
+                .to_file(temporary)
+                .map_err(|error| error.to_string())
         }
         ImageFormat::Png => {
             let bytes: Vec<u8> =
@@ -108,4 +116,37 @@ fn write_through_temporary(path: &Path, write: impl FnOnce(&Path) -> std::result
         let _ = std::fs::remove_file(&temporary);
         Error::io(path, "replace", reason)
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampler::SampleStream;
+
+    #[test]
+    fn the_same_pixels_make_the_same_exr_file_which_reads_back_exactly() {
+        // Pixels that differ everywhere, so that the 48 tiles take different times to compress
+        // (stored as they finish, the copies differed in every run on two cores).
+        let (width, height) = (512, 384);
+        let mut stream = SampleStream::new(3, 0, 0);
+        let pixels: Vec<[f32; 3]> =
+            (0..width * height).map(|_| [stream.next_1d(), 4.0 * stream.next_1d(), 1e3 * stream.next_1d()]).collect();
+        let directory = std::env::temp_dir().join(format!("pathlab-exr-test-{}", std::process::id()));
+        std::fs::create_dir_all(&directory).expect("a temporary directory");
+        let files: Vec<Vec<u8>> = (0..4)
+            .map(|copy| {
+                let path = directory.join(format!("copy-{copy}.exr"));
+                write_image(&path, width, height, &pixels, 0.0).expect("the EXR is written");
+                std::fs::read(&path).expect("the EXR is read")
+            })
+            .collect();
+        let (read_width, read_height, read_pixels) = read_exr(&directory.join("copy-0.exr")).expect("the EXR reads");
+        std::fs::remove_dir_all(&directory).expect("the temporary directory is removed");
+        for (copy, bytes) in files.iter().enumerate().skip(1) {
+            assert!(bytes == &files[0], "copy {copy} of the same pixels is a different file");
+        }
+        assert_eq!((read_width, read_height), (width, height));
+        let bits = |image: &[[f32; 3]]| image.iter().flatten().map(|value| value.to_bits()).collect::<Vec<_>>();
+        assert!(bits(&read_pixels) == bits(&pixels), "the pixels read back differ");
+    }
 }
