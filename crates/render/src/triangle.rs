@@ -289,6 +289,26 @@ mod tests {
     }
 
     #[test]
+    fn triangles_without_area_are_never_hit() {
+        // Collinear vertices, and all three at one point: rays through them, along them and
+        // past them, bounded or not, find nothing.
+        let line = TriangleVertices([Vec3::new(-1.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(3.0, 0.0, 0.0)]);
+        let point = TriangleVertices([Vec3::new(0.5, 0.0, 0.0); 3]);
+        for (origin, direction) in [
+            (Vec3::new(0.5, 0.0, 2.0), Vec3::new(0.0, 0.0, -1.0)),
+            (Vec3::new(0.5, 1.0, 1.0), Vec3::new(0.0, -1.0, -1.0)),
+            (Vec3::new(-3.0, 0.0, 0.0), Vec3::X),
+            (Vec3::new(0.25, 0.5, 2.0), Vec3::new(0.0, 0.0, -1.0)),
+        ] {
+            let ray = ShearedRay::new(origin, direction);
+            for t_max in [f32::INFINITY, f32::MAX, 10.0] {
+                assert!(line.intersect(&ray, t_max).is_none(), "the line from {origin} along {direction}");
+                assert!(point.intersect(&ray, t_max).is_none(), "the point from {origin} along {direction}");
+            }
+        }
+    }
+
+    #[test]
     fn rays_through_the_shared_diagonal_never_slip_through() {
         let triangles = square();
         let mut misses = 0;
