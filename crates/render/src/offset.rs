@@ -67,6 +67,7 @@ pub fn next_float_toward(value: f32, toward: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sampler::mix64;
 
     #[test]
     fn offset_origins_lie_strictly_on_the_chosen_side_at_every_scale() {
@@ -104,12 +105,8 @@ mod tests {
             f32::from_bits(0x7FFF_FFFF),
             f32::from_bits(0xFF80_0001),
         ];
-        // Every exponent, both signs, by a fixed linear congruential sequence of bit patterns.
-        let mut state = 0x2545_F491_u32;
-        values.extend((0..20_000).map(|_| {
-            state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            f32::from_bits(state)
-        }));
+        // Every exponent, both signs: random bit patterns from the samplers' own mixer.
+        values.extend((0..20_000).map(|index| f32::from_bits(mix64(index) as u32)));
         for value in values {
             let bits = |toward: f32| next_float_toward(value, toward).to_bits();
             assert_eq!(bits(0.5), value.next_up().to_bits(), "{value:e} up");
