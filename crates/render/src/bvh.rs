@@ -13,7 +13,8 @@ use obvhs::triangle::Triangle;
 pub use obvhs::BvhBuildParams;
 
 use crate::bvh_traversal::{self, PendingChild, RayQuery};
-use crate::triangle::{TriangleHit, TriangleVertices};
+use crate::ray_packet::{self, PacketHit, PACKET_LANES, PACKET_SCENE_TRIANGLES};
+use crate::triangle::{ShearedRay, TriangleHit, TriangleVertices};
 use crate::wide_node::{self, WideNode};
 
 /// A BVH plus the triangles it indexes, stored in BVH leaf order for locality.
@@ -84,6 +85,74 @@ impl Bvh {
         self.with_stack(|stack| bvh_traversal::occluded(&self.nodes, &self.ordered_triangles, stack, &query))
     }
 
+    /// True when queries of many rays at once ([`Self::closest_hits`], [`Self::occluded_rays`])
+    /// test packets of rays against every triangle (`ray_packet.rs`) instead of walking the tree:
+    /// a scene of at most a few dozen triangles.
+    #[must_use]
+    pub(crate) fn takes_packets(&self) -> bool {
+        self.ordered_triangles.len() <= PACKET_SCENE_TRIANGLES
+    }
+
+    /// Hands `found` the closest hit of each of `queries`, in order: what [`Self::closest_hit`]
+    /// returns for each, computed by packets where the scene takes them.
+    pub(crate) fn closest_hits(&self, queries: &[RayQuery], mut found: impl FnMut(Option<BvhHit>)) {
+        if !self.takes_packets() {
+            for query in queries {
+                found(self.closest_hit(query.origin, query.direction, query.t_max));
+            }
+            return;
+        }
+        let mut packet_hits = [PacketHit::Miss; PACKET_LANES];
+        for packet in queries.chunks(PACKET_LANES) {
+            let (rays, t_max) = sheared_rays(packet);
+            let packet_hits = &mut packet_hits[..packet.len()];
+            ray_packet::closest_hits(
+                &self.ordered_triangles,
+                &rays[..packet.len()],
+                &t_max[..packet.len()],
+                packet_hits,
+            );
+            for (query, packet_hit) in packet.iter().zip(packet_hits.iter()) {
+                found(match *packet_hit {
+                    PacketHit::Miss => None,
+                    PacketHit::Hit(slot, hit) => Some(BvhHit { triangle: self.triangle_ids[slot], hit }),
+                    PacketHit::Undecided => self.closest_hit(query.origin, query.direction, query.t_max),
+                });
+            }
+        }
+    }
+
+    /// Hands `found(i, occluded)` whether `queries[i]` is occluded, for each in order: what
+    /// [`Self::occluded`] returns for it, computed by packets where the scene takes them.
+    pub(crate) fn occluded_rays(&self, queries: &[RayQuery], mut found: impl FnMut(usize, bool)) {
+        if !self.takes_packets() {
+            for (index, query) in queries.iter().enumerate() {
+                found(index, self.occluded(query.origin, query.direction, query.t_max));
+            }
+            return;
+        }
+        let mut packet_occluded = [false; PACKET_LANES];
+        for (packet_index, packet) in queries.chunks(PACKET_LANES).enumerate() {
+            let (rays, t_max) = sheared_rays(packet);
+            let packet_occluded = &mut packet_occluded[..packet.len()];
+            ray_packet::occluded(
+                &self.ordered_triangles,
+                &rays[..packet.len()],
+                &t_max[..packet.len()],
+                packet_occluded,
+            );
+            for (lane, &occluded) in packet_occluded.iter().enumerate() {
+                found(packet_index * PACKET_LANES + lane, occluded);
+            }
+        }
+    }
+
+    /// The triangles in the order of the tree's leaves.
+    #[cfg(test)]
+    pub(crate) fn ordered_triangles(&self) -> &[TriangleVertices] {
+        &self.ordered_triangles
+    }
+
     /// True when `other` has the same tree and the same leaf order: two builds of one mesh must be
     /// equal whatever the number of threads that built them, or renders would depend on it.
     #[must_use]
@@ -98,6 +167,19 @@ impl Bvh {
             + self.triangle_ids.len() * 4
             + self.ordered_triangles.len() * std::mem::size_of::<TriangleVertices>()
     }
+}
+
+/// The watertight test's rays and the ends of `queries` (at most [`PACKET_LANES`]); unused lanes
+/// repeat the first.
+fn sheared_rays(queries: &[RayQuery]) -> ([ShearedRay; PACKET_LANES], [f32; PACKET_LANES]) {
+    let first = ShearedRay::new(queries[0].origin, queries[0].direction);
+    let mut rays = [first; PACKET_LANES];
+    let mut t_max = [queries[0].t_max; PACKET_LANES];
+    for (lane, query) in queries.iter().enumerate() {
+        rays[lane] = ShearedRay::new(query.origin, query.direction);
+        t_max[lane] = query.t_max;
+    }
+    (rays, t_max)
 }
 
 thread_local! {

@@ -41,6 +41,7 @@ pub mod mtl;
 pub mod notes;
 pub mod obj;
 pub mod offset;
+mod ray_packet;
 pub mod render;
 pub mod sampler;
 pub mod sampling;

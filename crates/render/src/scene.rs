@@ -12,7 +12,8 @@ use std::path::Path;
 
 use glam::Vec3;
 
-use crate::bvh::Bvh;
+use crate::bvh::{Bvh, BvhHit};
+use crate::bvh_traversal::RayQuery;
 use crate::camera::{Camera, CameraSpec};
 use crate::environment::Environment;
 use crate::error::{Error, Result};
@@ -271,7 +272,19 @@ impl Scene {
     /// The closest surface along the unit direction `direction` from `origin`.
     #[must_use]
     pub fn intersect(&self, origin: Vec3, direction: Vec3) -> Option<SurfaceHit> {
-        let found = self.bvh.closest_hit(origin, direction, f32::INFINITY)?;
+        self.bvh.closest_hit(origin, direction, f32::INFINITY).map(|found| self.surface_hit(found))
+    }
+
+    /// The closest surface along each ray of `rays` (origin, unit direction), into `hits`
+    /// (cleared first): what [`Self::intersect`] returns for each, found by packets of rays in a
+    /// small scene.
+    pub(crate) fn intersect_all(&self, rays: &[RayQuery], hits: &mut Vec<Option<SurfaceHit>>) {
+        hits.clear();
+        self.bvh.closest_hits(rays, |found| hits.push(found.map(|found| self.surface_hit(found))));
+    }
+
+    /// The surface point of a hit the BVH found.
+    fn surface_hit(&self, found: BvhHit) -> SurfaceHit {
         let triangle = &self.triangles[found.triangle as usize];
         let (point, point_error) = interpolate_with_error(&triangle.vertices, found.hit.barycentric);
         let shading_normal = self.shading_normals.get(triangle.shading_normals as usize).and_then(|normals| {
@@ -280,42 +293,36 @@ impl Scene {
             // Opposite vertex normals can cancel: the geometric normal is then the honest answer.
             interpolated.try_normalize()
         });
-        Some(SurfaceHit {
+        SurfaceHit {
             point,
             point_error,
             normal: triangle.normal,
             shading_normal,
             triangle: found.triangle,
             distance: found.hit.t,
-        })
+        }
     }
 
-    /// True when the segment from surface point `from` to light point `to` is unblocked.
-    /// Both ends are offset by their own rounding-error bounds, and the ray stops just short of
-    /// the far end, as pbrt-v4's `SpawnRayTo`.
+    /// True when the segment from surface point `from` to light point `to` is unblocked (the
+    /// offset segment of `segment_query`).
     #[must_use]
     pub fn unoccluded(&self, from: &SurfaceHit, to: Vec3, to_error: Vec3, to_normal: Vec3) -> bool {
-        let toward = to - from.point;
-        let origin = offset_ray_origin(from.point, from.point_error, from.normal, toward);
-        let end = offset_ray_origin(to, to_error, to_normal, origin - to);
-        let segment = end - origin;
-        let length = segment.length();
-        if !(length > 0.0) {
-            return true;
-        }
-        !self.bvh.occluded(origin, segment / length, length * (1.0 - 1e-4))
+        segment_query(from, to, to_error, to_normal)
+            .is_none_or(|query| !self.bvh.occluded(query.origin, query.direction, query.t_max))
     }
 
     /// True when nothing blocks light sample `light` from surface point `from`: the segment to
     /// a point on an area light, or the whole ray toward the environment.
     #[must_use]
     pub fn sees(&self, from: &SurfaceHit, light: &LightSample) -> bool {
-        if light.distant {
-            let origin = offset_ray_origin(from.point, from.point_error, from.normal, light.wi);
-            !self.bvh.occluded(origin, light.wi, f32::INFINITY)
-        } else {
-            self.unoccluded(from, light.point, light.point_error, light.normal)
-        }
+        shadow_query(from, light).is_none_or(|query| !self.bvh.occluded(query.origin, query.direction, query.t_max))
+    }
+
+    /// Hands `found(i, occluded)` whether `queries[i]` is occluded, for each in order: what
+    /// [`Self::sees`] finds of the queries of [`shadow_query`], by packets of rays in a small
+    /// scene.
+    pub(crate) fn occluded_all(&self, queries: &[RayQuery], found: impl FnMut(usize, bool)) {
+        self.bvh.occluded_rays(queries, found);
     }
 
     /// The surface of triangle `triangle`.
@@ -413,4 +420,29 @@ fn summarize(triangles: &[SceneTriangle], surfaces: &[Surface], lights: &Lights,
         bounds_min: min.to_array(),
         bounds_max: max.to_array(),
     }
+}
+
+/// The occlusion query of light sample `light` seen from surface point `from`, or `None` when
+/// there is nothing to test (an empty segment, which nothing blocks).
+#[must_use]
+pub(crate) fn shadow_query(from: &SurfaceHit, light: &LightSample) -> Option<RayQuery> {
+    if light.distant {
+        let origin = offset_ray_origin(from.point, from.point_error, from.normal, light.wi);
+        Some(RayQuery { origin, direction: light.wi, t_max: f32::INFINITY })
+    } else {
+        segment_query(from, light.point, light.point_error, light.normal)
+    }
+}
+
+/// The occlusion query of the segment from surface point `from` to the point `to` (with rounding
+/// error `to_error`, on a surface of normal `to_normal`): both ends are offset by their own
+/// rounding-error bounds, and the ray stops just short of the far end, as pbrt-v4's `SpawnRayTo`.
+/// `None` when the offset segment is empty.
+fn segment_query(from: &SurfaceHit, to: Vec3, to_error: Vec3, to_normal: Vec3) -> Option<RayQuery> {
+    let toward = to - from.point;
+    let origin = offset_ray_origin(from.point, from.point_error, from.normal, toward);
+    let end = offset_ray_origin(to, to_error, to_normal, origin - to);
+    let segment = end - origin;
+    let length = segment.length();
+    (length > 0.0).then(|| RayQuery { origin, direction: segment / length, t_max: length * (1.0 - 1e-4) })
 }

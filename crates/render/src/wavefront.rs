@@ -11,7 +11,8 @@
 //! combination of strategy, heuristic, light pick, continuation and roulette).
 //!
 //! What the stages change is the order of work: each stage runs one kind of code over up to
-//! [`BATCH`] paths (the closest-hit stage only traversal, the shadow stage only occlusion), and
+//! [`BATCH`] paths (the closest-hit stage only traversal, the shadow stage only occlusion; in a
+//! scene of a few dozen triangles both test packets of sixteen rays at once, `ray_packet.rs`), and
 //! finished paths leave the list of active ones after every bounce (compaction), so later
 //! stages touch only live paths. The batch's storage is allocated once per thread and reused.
 
@@ -20,12 +21,13 @@ use std::ops::Range;
 
 use glam::Vec3;
 
+use crate::bvh_traversal::RayQuery;
 use crate::integrator::{emission_weight, Origin, PathSample};
 use crate::light::LightSample;
 use crate::offset::offset_ray_origin;
 use crate::render::RenderJob;
 use crate::sampler::PixelSample;
-use crate::scene::{Scene, SurfaceHit};
+use crate::scene::{shadow_query, Scene, SurfaceHit};
 use crate::settings::RenderSettings;
 use crate::shading::ShadingFrame;
 use crate::strategy::{DirectStrategy, RouletteMode};
@@ -78,6 +80,11 @@ struct Batch {
     hits: Vec<Option<SurfaceHit>>,
     /// Shadow rays of the current bounce.
     shadow_rays: Vec<ShadowRay>,
+    /// The rays of the current stage's queries: each active path's ray, or the shadow rays that
+    /// have a segment to test.
+    queries: Vec<RayQuery>,
+    /// The index in `shadow_rays` of each shadow query.
+    shadow_query_rays: Vec<u32>,
 }
 
 thread_local! {
@@ -127,6 +134,8 @@ impl Batch {
             active: Vec::with_capacity(capacity),
             hits: Vec::with_capacity(capacity),
             shadow_rays: Vec::with_capacity(capacity),
+            queries: Vec::with_capacity(capacity),
+            shadow_query_rays: Vec::with_capacity(capacity),
         }
     }
 
@@ -166,12 +175,17 @@ impl Batch {
 
     /// The closest-hit stage: traces every active path's ray.
     fn find_hits(&mut self, scene: &Scene) {
-        self.hits.clear();
+        self.queries.clear();
         for &slot in &self.active {
             let path = &mut self.paths[slot as usize];
             path.sample.rays += 1;
-            self.hits.push(scene.intersect(path.ray_origin, path.ray_direction));
+            self.queries.push(RayQuery {
+                origin: path.ray_origin,
+                direction: path.ray_direction,
+                t_max: f32::INFINITY,
+            });
         }
+        scene.intersect_all(&self.queries, &mut self.hits);
     }
 
     /// The shading stage: at every active path's hit, counts the emission found, samples a
@@ -200,13 +214,29 @@ impl Batch {
 
     /// The shadow stage: adds each queued light sample whose shadow ray is unblocked.
     fn trace_shadow_rays(&mut self, scene: &Scene) {
-        for shadow_ray in &self.shadow_rays {
-            if scene.sees(&shadow_ray.from, &shadow_ray.light) {
-                let sample = &mut self.paths[shadow_ray.path as usize].sample;
-                sample.radiance += shadow_ray.contribution;
-                sample.light_radiance += shadow_ray.contribution;
+        let (paths, shadow_rays, owners) = (&mut self.paths, &self.shadow_rays, &mut self.shadow_query_rays);
+        let add = |paths: &mut [PathState], shadow_ray: &ShadowRay| {
+            let sample = &mut paths[shadow_ray.path as usize].sample;
+            sample.radiance += shadow_ray.contribution;
+            sample.light_radiance += shadow_ray.contribution;
+        };
+        self.queries.clear();
+        owners.clear();
+        for (index, shadow_ray) in shadow_rays.iter().enumerate() {
+            match shadow_query(&shadow_ray.from, &shadow_ray.light) {
+                // An empty segment: nothing can block it.
+                None => add(paths, shadow_ray),
+                Some(query) => {
+                    self.queries.push(query);
+                    owners.push(index as u32);
+                }
             }
         }
+        scene.occluded_all(&self.queries, |query, occluded| {
+            if !occluded {
+                add(paths, &shadow_rays[owners[query] as usize]);
+            }
+        });
     }
 }
 

@@ -1,0 +1,311 @@
+//! Packets of rays tested together against every triangle of a small scene, SIMD across rays
+//! (the plan's step for scenes of a few dozen triangles; Embree's packet kernels do the same
+//! across 16 rays).
+//!
+//! One ray's traversal of a small tree spends most of its time choosing where to go next; a
+//! packet's lanes instead run the watertight test's cheap part (edge functions, their signs, the
+//! determinant and the distance) for sixteen rays at once against each triangle in turn. Only the
+//! lanes that pass that filter run the full scalar test, [`TriangleVertices::intersect`], so every
+//! hit is the scalar test's own:
+//! - The filter computes the scalar test's operations in the scalar test's order, so its edge
+//!   functions and distance are bit for bit the scalar ones. It passes a lane whenever the scalar
+//!   test could accept: when an edge function is exactly zero (redone in f64 by the scalar test),
+//!   or when the signs agree, the determinant is non-zero and the distance lies in range.
+//! - A ray's triangles are visited in one fixed order with a shrinking bound. Where the scalar
+//!   test's distance is the filter's (no edge function zero, no f64 distance), it accepts exactly
+//!   the distances below the bound, so the closest hit is the one of least distance whatever the
+//!   order, as the tree's. The rest is where the tree's order can decide: two triangles at exactly
+//!   the least distance, or a distance redone in f64. Such a ray is reported
+//!   [`PacketHit::Undecided`] and its caller asks the tree.
+//! - Occlusion needs any hit at all, which no order changes.
+//!
+//! The lanes are plain loops over arrays, which the compiler turns into vector code for the
+//! CPU's features (`multiversion`, as the traversal); no `unsafe` and no intrinsics.
+
+use multiversion::multiversion;
+
+use crate::triangle::{larger, smaller, ShearedRay, TriangleHit, TriangleVertices};
+
+/// Rays per packet: one AVX-512 register of floats, two of AVX.
+pub(crate) const PACKET_LANES: usize = 16;
+
+/// Scenes of at most this many triangles are tested by packets rather than by the tree.
+pub(crate) const PACKET_SCENE_TRIANGLES: usize = 64;
+
+/// What a packet's closest-hit query found for one ray.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum PacketHit {
+    /// No triangle in range.
+    Miss,
+    /// The closest hit: the triangle's slot and where it is hit.
+    Hit(usize, TriangleHit),
+    /// The order of the tests could decide (a tie, or a distance redone in f64): the tree decides.
+    Undecided,
+}
+
+/// The rays of one packet as lanes: origin, axes and shear of each ray's watertight test.
+struct Lanes {
+    /// The origin along the axes that each ray's shear maps to x, y and z.
+    origin: [[f32; PACKET_LANES]; 3],
+    /// The shear factors of each ray (`ShearedRay::shear`).
+    shear: [[f32; PACKET_LANES]; 3],
+    /// Each ray's dominant axis (`ShearedRay::axes`'s last).
+    axis_z: [u8; PACKET_LANES],
+}
+
+impl Lanes {
+    /// The lanes of `rays` (at most [`PACKET_LANES`]); unused lanes copy the first ray.
+    #[inline(always)]
+    fn new(rays: &[ShearedRay]) -> Self {
+        let mut lanes =
+            Self { origin: [[0.0; PACKET_LANES]; 3], shear: [[0.0; PACKET_LANES]; 3], axis_z: [2; PACKET_LANES] };
+        for lane in 0..PACKET_LANES {
+            let ray = &rays[lane.min(rays.len() - 1)];
+            let axes = ray.axes();
+            let origin = ray.origin();
+            let (shear_x, shear_y, shear_z) = ray.shear();
+            for (coordinate, &axis) in axes.iter().enumerate() {
+                lanes.origin[coordinate][lane] = origin[axis];
+            }
+            lanes.shear[0][lane] = shear_x;
+            lanes.shear[1][lane] = shear_y;
+            lanes.shear[2][lane] = shear_z;
+            lanes.axis_z[lane] = axes[2] as u8;
+        }
+        lanes
+    }
+
+    /// The lanes (bit `lane`) where the scalar test of `triangle` could accept a distance in
+    /// (0, `t_max[lane]`), and each lane's distance in f32: the test's own operations, in its
+    /// order.
+    #[inline(always)]
+    fn may_hit(&self, triangle: &TriangleVertices, t_max: &[f32; PACKET_LANES]) -> (u32, [f32; PACKET_LANES]) {
+        let [a, b, c] = triangle.0;
+        let mut may_hit = [false; PACKET_LANES];
+        let mut distance = [0.0; PACKET_LANES];
+        for lane in 0..PACKET_LANES {
+            // The components along the lane's axes x, y, z (`CYCLIC_SHIFT` of `triangle.rs`), as
+            // selects: a dominant axis 0 maps (y, z, x), 1 maps (z, x, y), 2 keeps (x, y, z).
+            let axis_z = self.axis_z[lane];
+            let along = |vertex: glam::Vec3| match axis_z {
+                0 => [vertex.y, vertex.z, vertex.x],
+                1 => [vertex.z, vertex.x, vertex.y],
+                _ => [vertex.x, vertex.y, vertex.z],
+            };
+            let relative = |vertex: glam::Vec3| {
+                let [x, y, z] = along(vertex);
+                [x - self.origin[0][lane], y - self.origin[1][lane], z - self.origin[2][lane]]
+            };
+            let (a, b, c) = (relative(a), relative(b), relative(c));
+            let (shear_x, shear_y, shear_z) = (self.shear[0][lane], self.shear[1][lane], self.shear[2][lane]);
+            let (ax, ay) = (a[0] - shear_x * a[2], a[1] - shear_y * a[2]);
+            let (bx, by) = (b[0] - shear_x * b[2], b[1] - shear_y * b[2]);
+            let (cx, cy) = (c[0] - shear_x * c[2], c[1] - shear_y * c[2]);
+            let u = cx * by - cy * bx;
+            let v = ax * cy - ay * cx;
+            let w = bx * ay - by * ax;
+            let any_zero = (u == 0.0) | (v == 0.0) | (w == 0.0);
+            let outside = (smaller(smaller(u, v), w) < 0.0) & (larger(larger(u, v), w) > 0.0);
+            let determinant = u + v + w;
+            let scaled_t = u * (shear_z * a[2]) + v * (shear_z * b[2]) + w * (shear_z * c[2]);
+            let t = scaled_t / determinant;
+            let in_range = (t > 0.0) & (t < t_max[lane]);
+            may_hit[lane] = any_zero | (!outside & (determinant != 0.0) & in_range);
+            distance[lane] = t;
+        }
+        let mut lanes = 0;
+        for (lane, &may_hit) in may_hit.iter().enumerate() {
+            lanes |= u32::from(may_hit) << lane;
+        }
+        (lanes, distance)
+    }
+}
+
+/// The closest hit in (0, `t_max[i]`) of each of `rays` (at most [`PACKET_LANES`]) among
+/// `triangles`, into `hits[i]`.
+#[multiversion(targets(
+    "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
+    "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2"
+))]
+pub(crate) fn closest_hits(triangles: &[TriangleVertices], rays: &[ShearedRay], t_max: &[f32], hits: &mut [PacketHit]) {
+    let count = rays.len();
+    debug_assert!(count <= PACKET_LANES && t_max.len() == count && hits.len() == count);
+    let lanes = Lanes::new(rays);
+    // Unused lanes copy a ray, and an edge function of exactly zero passes the filter anyway.
+    let used = (1u32 << count) - 1;
+    // Each lane's bound: its closest distance so far, or its t_max. The filter and the scalar
+    // test are asked for distances up to and including it, so that a tie is seen.
+    let mut bound = [0.0f32; PACKET_LANES];
+    let mut limit = [-1.0f32; PACKET_LANES];
+    bound[..count].copy_from_slice(t_max);
+    for lane in 0..count {
+        limit[lane] = bound[lane].next_up();
+        hits[lane] = PacketHit::Miss;
+    }
+    let mut undecided = [false; PACKET_LANES];
+    for (slot, triangle) in triangles.iter().enumerate() {
+        let (mut may_hit, distance) = lanes.may_hit(triangle, &limit);
+        may_hit &= used;
+        while may_hit != 0 {
+            let lane = may_hit.trailing_zeros() as usize;
+            may_hit &= may_hit - 1;
+            let Some(hit) = triangle.intersect(&rays[lane], limit[lane]) else { continue };
+            if hit.t != distance[lane] {
+                // An edge function or the distance redone in f64: acceptance then depends on
+                // more than the distance, and so on the order.
+                undecided[lane] = true;
+            } else if hit.t < bound[lane] {
+                hits[lane] = PacketHit::Hit(slot, hit);
+                bound[lane] = hit.t;
+                limit[lane] = hit.t.next_up();
+            } else if hits[lane] != PacketHit::Miss {
+                // As close as the closest so far: the tree keeps whichever it tests first.
+                hits[lane] = PacketHit::Undecided;
+            }
+        }
+    }
+    for lane in 0..count {
+        if undecided[lane] {
+            hits[lane] = PacketHit::Undecided;
+        }
+    }
+}
+
+/// Whether anything among `triangles` lies in (0, `t_max[i]`) along each of `rays` (at most
+/// [`PACKET_LANES`]), into `occluded[i]`.
+#[multiversion(targets(
+    "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
+    "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2"
+))]
+pub(crate) fn occluded(triangles: &[TriangleVertices], rays: &[ShearedRay], t_max: &[f32], occluded: &mut [bool]) {
+    let count = rays.len();
+    debug_assert!(count <= PACKET_LANES && t_max.len() == count && occluded.len() == count);
+    let lanes = Lanes::new(rays);
+    // Unused lanes copy a ray, and an edge function of exactly zero passes the filter anyway.
+    let used = (1u32 << count) - 1;
+    // A lane that is answered (or unused) gets a negative bound, which no distance passes.
+    let mut limit = [-1.0f32; PACKET_LANES];
+    limit[..count].copy_from_slice(t_max);
+    occluded.fill(false);
+    let mut open = count;
+    for triangle in triangles {
+        let (mut may_hit, _) = lanes.may_hit(triangle, &limit);
+        may_hit &= used;
+        while may_hit != 0 {
+            let lane = may_hit.trailing_zeros() as usize;
+            may_hit &= may_hit - 1;
+            if triangle.intersect(&rays[lane], limit[lane]).is_some() {
+                occluded[lane] = true;
+                limit[lane] = -1.0;
+                open -= 1;
+            }
+        }
+        if open == 0 {
+            return;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::Vec3;
+
+    use super::*;
+    use crate::bvh::Bvh;
+    use crate::bvh_traversal::RayQuery;
+    use crate::sampler::SampleStream;
+
+    /// A coordinate in [-3, 3) on a grid of quarters.
+    fn grid_coordinate(stream: &mut SampleStream) -> f32 {
+        (stream.next_1d() * 24.0).floor() * 0.25 - 3.0
+    }
+
+    fn grid_point(stream: &mut SampleStream) -> Vec3 {
+        Vec3::new(grid_coordinate(stream), grid_coordinate(stream), grid_coordinate(stream))
+    }
+
+    /// A closed cube of twelve triangles (each face two triangles sharing a diagonal) and
+    /// `loose` triangles with grid vertices: coplanar triangles, shared edges and ray origins on
+    /// their planes are common, which is where ties and the f64 paths of the scalar test live.
+    fn grid_scene(stream: &mut SampleStream, loose: usize) -> Vec<[Vec3; 3]> {
+        let corner = |index: usize| {
+            Vec3::new(
+                if index & 1 == 0 { -2.0 } else { 2.0 },
+                if index & 2 == 0 { -2.0 } else { 2.0 },
+                if index & 4 == 0 { -2.0 } else { 2.0 },
+            )
+        };
+        let faces = [[0, 1, 3, 2], [4, 5, 7, 6], [0, 1, 5, 4], [2, 3, 7, 6], [0, 2, 6, 4], [1, 3, 7, 5]];
+        let mut triangles: Vec<[Vec3; 3]> = faces
+            .iter()
+            .flat_map(|&[a, b, c, d]| [[corner(a), corner(b), corner(c)], [corner(a), corner(c), corner(d)]])
+            .collect();
+        triangles.extend((0..loose).map(|_| [grid_point(stream), grid_point(stream), grid_point(stream)]));
+        triangles
+    }
+
+    /// Rays from grid points: toward other grid points (through vertices and along edges) and in
+    /// random directions, with t_max infinite or finite. No component of a direction is zero: a
+    /// ray that lies in the plane of a tree's box, parallel to it, can lose that box to the slab
+    /// test (0 times the inverse's stand-in for infinity is 0), where the packets, which have no
+    /// boxes, find the hit.
+    fn grid_ray(stream: &mut SampleStream, index: u64) -> RayQuery {
+        let origin = grid_point(stream);
+        let direction = if index % 3 == 2 {
+            Vec3::new(stream.next_1d(), stream.next_1d(), stream.next_1d()) - 0.5
+        } else {
+            grid_point(stream) - origin
+        };
+        let direction = direction.map(|component| if component == 0.0 { 1.0 / 1024.0 } else { component });
+        let t_max = if index.is_multiple_of(4) { f32::INFINITY } else { 6.0 * stream.next_1d() };
+        RayQuery { origin, direction, t_max }
+    }
+
+    #[test]
+    fn packets_answer_what_the_tree_answers() {
+        let mut stream = SampleStream::new(41, 0, 0);
+        let (mut hits, mut undecided, mut occluded_count, mut queries_tested) = (0, 0, 0, 0);
+        for scene_index in 0..40 {
+            let triangles = grid_scene(&mut stream, 4 + scene_index % 40);
+            let bvh = Bvh::build(&triangles);
+            assert!(bvh.takes_packets());
+            let queries: Vec<RayQuery> = (0..2_000).map(|index| grid_ray(&mut stream, index)).collect();
+            // Packets of every size from 1 to 16.
+            let mut start = 0;
+            for size in (1..=PACKET_LANES).cycle() {
+                if start >= queries.len() {
+                    break;
+                }
+                let packet = &queries[start..(start + size).min(queries.len())];
+                start += packet.len();
+                let mut found = Vec::new();
+                bvh.closest_hits(packet, |hit| found.push(hit));
+                let mut blocked = Vec::new();
+                bvh.occluded_rays(packet, |index, occluded| {
+                    assert_eq!(index, blocked.len());
+                    blocked.push(occluded);
+                });
+                let rays: Vec<ShearedRay> = packet.iter().map(|q| ShearedRay::new(q.origin, q.direction)).collect();
+                let t_max: Vec<f32> = packet.iter().map(|q| q.t_max).collect();
+                let mut packet_hits = vec![PacketHit::Miss; packet.len()];
+                closest_hits(bvh.ordered_triangles(), &rays, &t_max, &mut packet_hits);
+                undecided += packet_hits.iter().filter(|&&hit| hit == PacketHit::Undecided).count();
+                assert_eq!((found.len(), blocked.len()), (packet.len(), packet.len()));
+                for (lane, query) in packet.iter().enumerate() {
+                    let expected = bvh.closest_hit(query.origin, query.direction, query.t_max);
+                    assert_eq!(found[lane], expected, "scene {scene_index}, ray {query:?}");
+                    let expected_occluded = bvh.occluded(query.origin, query.direction, query.t_max);
+                    assert_eq!(blocked[lane], expected_occluded, "scene {scene_index}, ray {query:?}");
+                    hits += usize::from(expected.is_some());
+                    occluded_count += usize::from(expected_occluded);
+                    queries_tested += 1;
+                }
+            }
+        }
+        // The rays must meet the cases: hits and misses, and rays the packets leave to the tree.
+        assert!(hits > queries_tested / 4 && hits < queries_tested, "{hits} of {queries_tested} hit");
+        assert!(occluded_count > queries_tested / 4 && occluded_count < queries_tested);
+        assert!(undecided > 10, "{undecided} rays were undecided");
+        println!("{queries_tested} rays: {hits} hit, {occluded_count} occluded, {undecided} undecided");
+    }
+}
