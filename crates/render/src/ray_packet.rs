@@ -113,10 +113,20 @@ impl Lanes {
             may_hit[lane] = any_zero | (!outside & (determinant != 0.0) & in_range);
             distance[lane] = t;
         }
-        let mut lanes = 0;
-        for (lane, &may_hit) in may_hit.iter().enumerate() {
-            lanes |= u32::from(may_hit) << lane;
+        // The lane mask from the lanes' bytes: LLVM builds it from the compares' own mask with
+        // some thirty instructions, or tests the lanes one by one; as two 64-bit words it is one
+        // test, and a multiplication gathers each word's eight low bits into its top byte.
+        let bytes = may_hit.map(u8::from);
+        let [low, high] = [0, 8].map(|start| {
+            let mut word = [0; 8];
+            word.copy_from_slice(&bytes[start..start + 8]);
+            u64::from_le_bytes(word)
+        });
+        if low | high == 0 {
+            return (0, distance);
         }
+        let gather = |word: u64| (word.wrapping_mul(0x0102_0408_1020_4080) >> 56) as u32;
+        let lanes = gather(low) | gather(high) << 8;
         (lanes, distance)
     }
 }
