@@ -29,8 +29,11 @@ use crate::triangle::{larger, smaller, ShearedRay, TriangleHit, TriangleVertices
 /// Rays per packet: one AVX-512 register of floats, two of AVX.
 pub(crate) const PACKET_LANES: usize = 16;
 
-/// Scenes of at most this many triangles are tested by packets rather than by the tree.
-pub(crate) const PACKET_SCENE_TRIANGLES: usize = 64;
+/// Scenes of at most this many triangles are tested by packets rather than by the tree. A
+/// packet's cost grows with the triangles and the tree's with their logarithm: on a Zen 5 with
+/// AVX-512, packets rendered a 120-triangle mesh 5 to 8 % faster than the tree, and a
+/// 984-triangle one three times slower (`docs/performance.md`).
+pub(crate) const PACKET_SCENE_TRIANGLES: usize = 128;
 
 /// What a packet's closest-hit query found for one ray.
 #[derive(Clone, Copy, Debug, PartialEq)]
