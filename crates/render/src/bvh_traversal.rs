@@ -70,11 +70,16 @@ pub(crate) struct RayQuery {
 #[derive(Clone, Copy, Debug)]
 struct SlabRay {
     origin: [f32; 3],
-    /// 1 / d per axis; where that overflows (d is 0 or below about 3e-39), the largest float of
-    /// d's sign, so that no slab distance is 0 * inf = NaN. Such an axis's distances then shrink
-    /// toward 0, which can only drop a box whose plane lies within 1e-35 of the origin.
+    /// 1 / d per axis, infinite where d is 0 (or below about 3e-39). A ray parallel to an axis
+    /// whose origin lies on a box's plane across it then has the distance 0 * inf = NaN to that
+    /// plane: it never crosses the plane, and the box must be kept. `larger` and `smaller` (and
+    /// `_mm256_max_ps` and `_mm256_min_ps`) return their second operand when the first is NaN,
+    /// and the node test combines the distances so that every NaN ends as a first operand: it
+    /// drops out (with the distance it was paired with, which can only move the entry earlier and
+    /// the exit later, keeping the box). A finite stand-in for the infinity made that distance 0,
+    /// and culled the box wherever another axis's entry was positive.
     inverse: [f32; 3],
-    /// The inverse times `SLAB_WIDENING`, for exits (where that overflows, the largest float).
+    /// The inverse times `SLAB_WIDENING`, for exits.
     inverse_far: [f32; 3],
     /// Where the inverse is negative, so that a box is entered through its largest coordinate
     /// (taken from the inverse, not from d < 0, so that a component -0 counts as negative on both
@@ -87,12 +92,11 @@ struct SlabRay {
 impl From<&RayQuery> for SlabRay {
     #[inline(always)]
     fn from(&RayQuery { origin, direction, t_max }: &RayQuery) -> Self {
-        let finite = |value: f32| if value.is_finite() { value } else { f32::MAX.copysign(value) };
-        let inverse = direction.to_array().map(|component| finite(1.0 / component));
+        let inverse = direction.to_array().map(|component| 1.0 / component);
         Self {
             origin: origin.to_array(),
             inverse,
-            inverse_far: inverse.map(|inverse| finite(inverse * SLAB_WIDENING)),
+            inverse_far: inverse.map(|inverse| inverse * SLAB_WIDENING),
             negative: inverse.map(|inverse| inverse < 0.0),
             t_max,
         }

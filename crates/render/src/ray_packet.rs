@@ -257,20 +257,18 @@ mod tests {
         triangles
     }
 
-    /// Rays from grid points: toward other grid points (through vertices and along edges) and in
-    /// random directions, with t_max infinite or finite. No component of a direction is zero: a
-    /// ray that lies in the plane of a tree's box, parallel to it, can lose that box to the slab
-    /// test (0 times the inverse's stand-in for infinity is 0), where the packets, which have no
-    /// boxes, find the hit.
+    /// Rays from grid points: toward other grid points (through vertices and along edges, and
+    /// often parallel to an axis and in a plane of the cube or of a box of the tree), in random
+    /// directions, and along the axes; with t_max infinite or finite.
     fn grid_ray(stream: &mut SampleStream, index: u64) -> RayQuery {
         let origin = grid_point(stream);
-        let direction = if index % 3 == 2 {
-            Vec3::new(stream.next_1d(), stream.next_1d(), stream.next_1d()) - 0.5
-        } else {
-            grid_point(stream) - origin
+        let direction = match index % 4 {
+            0 | 1 => grid_point(stream) - origin,
+            2 => Vec3::new(stream.next_1d(), stream.next_1d(), stream.next_1d()) - 0.5,
+            _ => [Vec3::X, Vec3::NEG_Y, Vec3::Z, Vec3::new(-0.0, 0.0, -1.0)][(index / 4 % 4) as usize],
         };
-        let direction = direction.map(|component| if component == 0.0 { 1.0 / 1024.0 } else { component });
-        let t_max = if index.is_multiple_of(4) { f32::INFINITY } else { 6.0 * stream.next_1d() };
+        let direction = if direction == Vec3::ZERO { Vec3::Y } else { direction };
+        let t_max = if index.is_multiple_of(3) { f32::INFINITY } else { 6.0 * stream.next_1d() };
         RayQuery { origin, direction, t_max }
     }
 
