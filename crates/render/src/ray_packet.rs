@@ -31,7 +31,7 @@ pub(crate) const PACKET_LANES: usize = 16;
 
 /// Scenes of at most this many triangles are tested by packets rather than by the tree. A
 /// packet's cost grows with the triangles and the tree's with their logarithm: on a Zen 5 with
-/// AVX-512, packets rendered a 120-triangle mesh 5 to 8 % faster than the tree, and a
+/// AVX-512, packets rendered a 120-triangle mesh 3 to 7 % faster than the tree, and a
 /// 984-triangle one three times slower (`docs/performance.md`).
 pub(crate) const PACKET_SCENE_TRIANGLES: usize = 128;
 
