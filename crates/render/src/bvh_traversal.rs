@@ -198,17 +198,26 @@ fn closest_hit_with(
     query: &RayQuery,
 ) -> Option<(usize, TriangleHit)> {
     let (ray, sheared) = (&SlabRay::from(query), &ShearedRay::new(query.origin, query.direction));
+    // The closest distance so far (or the query's end), and the test's bound, which takes in a
+    // hit at exactly that distance: of two triangles at the same least distance (coplanar and
+    // overlapping, as some models have) the lower slot wins, whichever the traversal meets
+    // first, so that the answer is the packets' too (`ray_packet.rs`, which tests in slot order).
     let mut t_max = ray.t_max;
-    let mut closest = None;
+    let mut limit = t_max.next_up();
+    let mut closest: Option<(usize, TriangleHit)> = None;
     let mut pending = 0;
     let mut current = PendingChild::ROOT;
     loop {
         if current.triangles > 0 {
             let first = current.index as usize;
-            for (slot, triangle) in triangles[first..first + current.triangles as usize].iter().enumerate() {
-                if let Some(hit) = triangle.intersect(sheared, t_max) {
-                    t_max = hit.t;
-                    closest = Some((first + slot, hit));
+            for (offset, triangle) in triangles[first..first + current.triangles as usize].iter().enumerate() {
+                if let Some(hit) = triangle.intersect(sheared, limit) {
+                    let slot = first + offset;
+                    if hit.t < t_max || closest.is_some_and(|(best, _)| slot < best) {
+                        t_max = hit.t;
+                        limit = hit.t.next_up();
+                        closest = Some((slot, hit));
+                    }
                 }
             }
         } else {

@@ -11,11 +11,12 @@
 //!   functions and distance are bit for bit the scalar ones. It passes a lane whenever the scalar
 //!   test could accept: when an edge function is exactly zero (redone in f64 by the scalar test),
 //!   or when the signs agree, the determinant is non-zero and the distance lies in range.
-//! - A ray's triangles are visited in one fixed order with a shrinking bound. Where the scalar
-//!   test's distance is the filter's (no edge function zero, no f64 distance), it accepts exactly
-//!   the distances below the bound, so the closest hit is the one of least distance whatever the
-//!   order, as the tree's. The rest is where the tree's order can decide: two triangles at exactly
-//!   the least distance, or a distance redone in f64. Such a ray is reported
+//! - A ray's triangles are visited in slot order (the tree's leaf order) with a shrinking bound.
+//!   Where the scalar test's distance is the filter's (no edge function zero, no f64 distance),
+//!   it accepts exactly the distances up to the bound, so the closest hit is the one of least
+//!   distance and, of two at exactly that distance, the lower slot: the tree's rule, whatever
+//!   order it meets them in. Where an edge function or the distance is redone in f64, acceptance
+//!   depends on more than the distance, and so on the order: such a ray is reported
 //!   [`PacketHit::Undecided`] and its caller asks the tree.
 //! - Occlusion needs any hit at all, which no order changes.
 //!
@@ -42,7 +43,7 @@ pub(crate) enum PacketHit {
     Miss,
     /// The closest hit: the triangle's slot and where it is hit.
     Hit(usize, TriangleHit),
-    /// The order of the tests could decide (a tie, or a distance redone in f64): the tree decides.
+    /// The order of the tests could decide (a distance redone in f64): the tree decides.
     Undecided,
 }
 
@@ -171,10 +172,8 @@ pub(crate) fn closest_hits(triangles: &[TriangleVertices], rays: &[ShearedRay], 
                 hits[lane] = PacketHit::Hit(slot, hit);
                 bound[lane] = hit.t;
                 limit[lane] = hit.t.next_up();
-            } else if hits[lane] != PacketHit::Miss {
-                // As close as the closest so far: the tree keeps whichever it tests first.
-                hits[lane] = PacketHit::Undecided;
             }
+            // As close as the closest so far: the lower slot, met first here, keeps it.
         }
     }
     for lane in 0..count {
@@ -275,7 +274,7 @@ mod tests {
     #[test]
     fn packets_answer_what_the_tree_answers() {
         let mut stream = SampleStream::new(41, 0, 0);
-        let (mut hits, mut undecided, mut occluded_count, mut queries_tested) = (0, 0, 0, 0);
+        let (mut hits, mut ties, mut undecided, mut occluded_count, mut queries_tested) = (0, 0, 0, 0, 0);
         for scene_index in 0..40 {
             let triangles = grid_scene(&mut stream, 4 + scene_index % 40);
             let bvh = Bvh::build(&triangles);
@@ -308,15 +307,26 @@ mod tests {
                     let expected_occluded = bvh.occluded(query.origin, query.direction, query.t_max);
                     assert_eq!(blocked[lane], expected_occluded, "scene {scene_index}, ray {query:?}");
                     hits += usize::from(expected.is_some());
+                    // Two triangles at exactly the least distance: the lower slot must win in both.
+                    let sheared = ShearedRay::new(query.origin, query.direction);
+                    let distances: Vec<f32> = bvh
+                        .ordered_triangles()
+                        .iter()
+                        .filter_map(|triangle| triangle.intersect(&sheared, query.t_max).map(|hit| hit.t))
+                        .collect();
+                    let least = distances.iter().copied().fold(f32::INFINITY, f32::min);
+                    ties += usize::from(distances.iter().filter(|&&t| t == least).count() > 1);
                     occluded_count += usize::from(expected_occluded);
                     queries_tested += 1;
                 }
             }
         }
-        // The rays must meet the cases: hits and misses, and rays the packets leave to the tree.
+        // The rays must meet the cases: hits and misses, ties, and rays the packets leave to the
+        // tree.
         assert!(hits > queries_tested / 4 && hits < queries_tested, "{hits} of {queries_tested} hit");
         assert!(occluded_count > queries_tested / 4 && occluded_count < queries_tested);
+        assert!(ties > 100, "{ties} rays met two triangles at their least distance");
         assert!(undecided > 10, "{undecided} rays were undecided");
-        println!("{queries_tested} rays: {hits} hit, {occluded_count} occluded, {undecided} undecided");
+        println!("{queries_tested} rays: {hits} hit, {ties} ties, {occluded_count} occluded, {undecided} undecided");
     }
 }
