@@ -27,6 +27,8 @@ pub struct Bvh {
     triangle_ids: Vec<u32>,
     /// The traversal stack's length this tree needs (`bvh_traversal::stack_size`).
     stack_size: usize,
+    /// Whether queries of many rays go by packets ([`Self::takes_packets`]).
+    takes_packets: bool,
 }
 
 /// The closest hit of a ray: which triangle, where on it, and how far.
@@ -65,7 +67,8 @@ impl Bvh {
             .collect();
         let (nodes, depth) = wide_node::wide_nodes(&cwbvh, &ordered_triangles);
         let stack_size = bvh_traversal::stack_size(depth);
-        Self { nodes, ordered_triangles, triangle_ids: cwbvh.primitive_indices, stack_size }
+        let takes_packets = ordered_triangles.len() <= PACKET_SCENE_TRIANGLES && ray_packet::packets_pay();
+        Self { nodes, ordered_triangles, triangle_ids: cwbvh.primitive_indices, stack_size, takes_packets }
     }
 
     /// The closest hit along `origin + t direction` for t in (0, `t_max`).
@@ -87,21 +90,27 @@ impl Bvh {
 
     /// True when queries of many rays at once ([`Self::closest_hits`], [`Self::occluded_rays`])
     /// test packets of rays against every triangle (`ray_packet.rs`) instead of walking the tree:
-    /// a scene of at most a few dozen triangles.
+    /// a scene of at most [`PACKET_SCENE_TRIANGLES`] triangles on a CPU where packets pay
+    /// ([`ray_packet::packets_pay`]). Both give the same answers.
     #[must_use]
     pub(crate) fn takes_packets(&self) -> bool {
-        self.ordered_triangles.len() <= PACKET_SCENE_TRIANGLES
+        self.takes_packets
     }
 
     /// Hands `found` the closest hit of each of `queries`, in order: what [`Self::closest_hit`]
     /// returns for each, computed by packets where the scene takes them.
     pub(crate) fn closest_hits(&self, queries: &[RayQuery], mut found: impl FnMut(Option<BvhHit>)) {
-        if !self.takes_packets() {
+        if self.takes_packets() {
+            self.closest_hits_by_packets(queries, found);
+        } else {
             for query in queries {
                 found(self.closest_hit(query.origin, query.direction, query.t_max));
             }
-            return;
         }
+    }
+
+    /// [`Self::closest_hits`] by packets, on any scene and CPU.
+    pub(crate) fn closest_hits_by_packets(&self, queries: &[RayQuery], mut found: impl FnMut(Option<BvhHit>)) {
         let mut packet_hits = [PacketHit::Miss; PACKET_LANES];
         for packet in queries.chunks(PACKET_LANES) {
             let (rays, t_max) = sheared_rays(packet);
@@ -125,12 +134,17 @@ impl Bvh {
     /// Hands `found(i, occluded)` whether `queries[i]` is occluded, for each in order: what
     /// [`Self::occluded`] returns for it, computed by packets where the scene takes them.
     pub(crate) fn occluded_rays(&self, queries: &[RayQuery], mut found: impl FnMut(usize, bool)) {
-        if !self.takes_packets() {
+        if self.takes_packets() {
+            self.occluded_rays_by_packets(queries, found);
+        } else {
             for (index, query) in queries.iter().enumerate() {
                 found(index, self.occluded(query.origin, query.direction, query.t_max));
             }
-            return;
         }
+    }
+
+    /// [`Self::occluded_rays`] by packets, on any scene and CPU.
+    pub(crate) fn occluded_rays_by_packets(&self, queries: &[RayQuery], mut found: impl FnMut(usize, bool)) {
         let mut packet_occluded = [false; PACKET_LANES];
         for (packet_index, packet) in queries.chunks(PACKET_LANES).enumerate() {
             let (rays, t_max) = sheared_rays(packet);

@@ -198,6 +198,26 @@ fn closest_hit_with(
     query: &RayQuery,
 ) -> Option<(usize, TriangleHit)> {
     let (ray, sheared) = (&SlabRay::from(query), &ShearedRay::new(query.origin, query.direction));
+    // One traversal per dominant axis, so that the triangle test's choice of axes is made once
+    // per query, not once per triangle (where it is a mispredicted branch on incoherent rays,
+    // unless LLVM happens to move it out of the loop).
+    match sheared.axes() {
+        [1, 2, 0] => closest_hit_along::<1, 2, 0>(node_test, nodes, triangles, stack, ray, sheared),
+        [2, 0, 1] => closest_hit_along::<2, 0, 1>(node_test, nodes, triangles, stack, ray, sheared),
+        _ => closest_hit_along::<0, 1, 2>(node_test, nodes, triangles, stack, ray, sheared),
+    }
+}
+
+/// [`closest_hit_with`] for a ray whose shear maps axes `X`, `Y` and `Z` to x, y and z.
+#[inline(always)]
+fn closest_hit_along<const X: usize, const Y: usize, const Z: usize>(
+    node_test: impl NodeTest,
+    nodes: &[WideNode],
+    triangles: &[TriangleVertices],
+    stack: &mut [PendingChild],
+    ray: &SlabRay,
+    sheared: &ShearedRay,
+) -> Option<(usize, TriangleHit)> {
     // The closest distance so far (or the query's end), and the test's bound, which takes in a
     // hit at exactly that distance: of two triangles at the same least distance (coplanar and
     // overlapping, as some models have) the lower slot wins, whichever the traversal meets
@@ -211,7 +231,7 @@ fn closest_hit_with(
         if current.triangles > 0 {
             let first = current.index as usize;
             for (offset, triangle) in triangles[first..first + current.triangles as usize].iter().enumerate() {
-                if let Some(hit) = triangle.intersect(sheared, limit) {
+                if let Some(hit) = triangle.intersect_along::<X, Y, Z>(sheared, limit) {
                     let slot = first + offset;
                     if hit.t < t_max || closest.is_some_and(|(best, _)| slot < best) {
                         t_max = hit.t;

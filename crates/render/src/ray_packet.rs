@@ -30,6 +30,25 @@ use crate::triangle::{larger, smaller, ShearedRay, TriangleHit, TriangleVertices
 /// Rays per packet: one AVX-512 register of floats, two of AVX.
 pub(crate) const PACKET_LANES: usize = 16;
 
+/// True when this CPU runs a packet's lanes in one register (AVX-512, the features of the
+/// kernels' first version below). With AVX2 each lane step takes two registers and the packets
+/// need more instructions than the tree (148 M against 117 M on the Cornell box, counted under
+/// Valgrind, which runs the AVX2 versions): the tree is kept there.
+pub(crate) fn packets_pay() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512bw")
+            && std::arch::is_x86_feature_detected!("avx512cd")
+            && std::arch::is_x86_feature_detected!("avx512dq")
+            && std::arch::is_x86_feature_detected!("avx512vl")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 /// Scenes of at most this many triangles are tested by packets rather than by the tree. A
 /// packet's cost grows with the triangles and the tree's with their logarithm: on a Zen 5 with
 /// AVX-512, packets rendered a 120-triangle mesh 3 to 7 % faster than the tree, and a
@@ -278,7 +297,6 @@ mod tests {
         for scene_index in 0..40 {
             let triangles = grid_scene(&mut stream, 4 + scene_index % 40);
             let bvh = Bvh::build(&triangles);
-            assert!(bvh.takes_packets());
             let queries: Vec<RayQuery> = (0..2_000).map(|index| grid_ray(&mut stream, index)).collect();
             // Packets of every size from 1 to 16.
             let mut start = 0;
@@ -289,9 +307,9 @@ mod tests {
                 let packet = &queries[start..(start + size).min(queries.len())];
                 start += packet.len();
                 let mut found = Vec::new();
-                bvh.closest_hits(packet, |hit| found.push(hit));
+                bvh.closest_hits_by_packets(packet, |hit| found.push(hit));
                 let mut blocked = Vec::new();
-                bvh.occluded_rays(packet, |index, occluded| {
+                bvh.occluded_rays_by_packets(packet, |index, occluded| {
                     assert_eq!(index, blocked.len());
                     blocked.push(occluded);
                 });

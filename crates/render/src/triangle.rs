@@ -105,9 +105,10 @@ impl TriangleVertices {
         }
     }
 
-    /// The test with the ray's dominant axis `Z` and the other two `X`, `Y` fixed.
+    /// [`Self::intersect`] for a ray whose dominant axis is `Z`, with `X` and `Y` the other two
+    /// as [`ShearedRay::axes`] gives them.
     #[inline(always)]
-    fn intersect_along<const X: usize, const Y: usize, const Z: usize>(
+    pub(crate) fn intersect_along<const X: usize, const Y: usize, const Z: usize>(
         &self,
         ray: &ShearedRay,
         t_max: f32,
