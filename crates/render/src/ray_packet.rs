@@ -1,6 +1,5 @@
-//! Packets of rays tested together against every triangle of a small scene, SIMD across rays
-//! (the plan's step for scenes of a few dozen triangles; Embree's packet kernels do the same
-//! across 16 rays).
+//! Packets of rays tested together against every triangle of a small scene, SIMD across rays,
+//! as Embree's packet kernels test sixteen rays at once.
 //!
 //! One ray's traversal of a small tree spends most of its time choosing where to go next; a
 //! packet's lanes instead run the watertight test's cheap part (edge functions, their signs, the

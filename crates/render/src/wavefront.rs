@@ -12,7 +12,8 @@
 //!
 //! What the stages change is the order of work: each stage runs one kind of code over up to
 //! [`BATCH`] paths (the closest-hit stage only traversal, the shadow stage only occlusion; in a
-//! scene of a few dozen triangles both test packets of sixteen rays at once, `ray_packet.rs`), and
+//! small scene, on a CPU with AVX-512, both test packets of sixteen rays at once,
+//! `ray_packet.rs`), and
 //! finished paths leave the list of active ones after every bounce (compaction), so later
 //! stages touch only live paths. The batch's storage is allocated once per thread and reused.
 
