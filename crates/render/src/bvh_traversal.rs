@@ -76,8 +76,8 @@ struct SlabRay {
     /// `_mm256_max_ps` and `_mm256_min_ps`) return their second operand when the first is NaN,
     /// and the node test combines the distances so that every NaN ends as a first operand: it
     /// drops out (with the distance it was paired with, which can only move the entry earlier and
-    /// the exit later, keeping the box). A finite stand-in for the infinity made that distance 0,
-    /// and culled the box wherever another axis's entry was positive.
+    /// the exit later, keeping the box). A finite stand-in for the infinity would make that
+    /// distance 0, and cull the box wherever another axis's entry is positive.
     inverse: [f32; 3],
     /// The inverse times `SLAB_WIDENING`, for exits.
     inverse_far: [f32; 3],
