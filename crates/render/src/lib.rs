@@ -49,6 +49,7 @@ pub mod scene;
 pub mod scene_file;
 pub mod settings;
 pub mod shading;
+mod shadow_query;
 pub mod strategy;
 pub mod text;
 pub mod tonemap;

@@ -38,6 +38,26 @@ pub fn offset_ray_origin(point: Vec3, point_error: Vec3, normal: Vec3, direction
     Vec3::from_array(std::array::from_fn(|axis| next_float_toward(moved[axis], offset[axis])))
 }
 
+/// [`offset_ray_origin`] on one lane's coordinates, for code that offsets many origins at once:
+/// its operations in its order (`Vec3::dot` adds x, y, z from the left), so the same bits.
+#[inline(always)]
+#[must_use]
+pub(crate) fn offset_ray_origin_lane(
+    point: [f32; 3],
+    point_error: [f32; 3],
+    normal: [f32; 3],
+    direction: [f32; 3],
+) -> [f32; 3] {
+    let distance =
+        normal[0].abs() * point_error[0] + normal[1].abs() * point_error[1] + normal[2].abs() * point_error[2];
+    let side = direction[0] * normal[0] + direction[1] * normal[1] + direction[2] * normal[2];
+    let signed_distance = if side < 0.0 { -distance } else { distance };
+    std::array::from_fn(|axis| {
+        let offset = normal[axis] * signed_distance;
+        next_float_toward(point[axis] + offset, offset)
+    })
+}
+
 /// `value` moved to the next float in the direction of `toward`'s sign: [`f32::next_up`] when
 /// `toward` is positive, [`f32::next_down`] when it is negative, `value` itself when it is zero
 /// or NaN. The signs of a ray's offset are as good as random, so the step is computed on the bits

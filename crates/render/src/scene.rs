@@ -20,7 +20,8 @@ use crate::error::{Error, Result};
 use crate::light::{Emitter, LightSample, Lights};
 use crate::material::{Lambertian, Material, MaterialKind};
 use crate::obj::{load_obj, ObjMesh};
-use crate::offset::{interpolate_with_error, offset_ray_origin};
+use crate::offset::interpolate_with_error;
+use crate::shadow_query::{segment_query, shadow_query};
 use crate::strategy::{DirectStrategy, IndirectStrategy};
 use crate::Rgb;
 
@@ -319,7 +320,7 @@ impl Scene {
     }
 
     /// Hands `found(i, occluded)` whether `queries[i]` is occluded, for each in order: what
-    /// [`Self::sees`] finds of the queries of [`shadow_query`], by packets of rays in a small
+    /// [`Self::sees`] finds of the queries of `shadow_query`, by packets of rays in a small
     /// scene.
     pub(crate) fn occluded_all(&self, queries: &[RayQuery], found: impl FnMut(usize, bool)) {
         self.bvh.occluded_rays(queries, found);
@@ -420,29 +421,4 @@ fn summarize(triangles: &[SceneTriangle], surfaces: &[Surface], lights: &Lights,
         bounds_min: min.to_array(),
         bounds_max: max.to_array(),
     }
-}
-
-/// The occlusion query of light sample `light` seen from surface point `from`, or `None` when
-/// there is nothing to test (an empty segment, which nothing blocks).
-#[must_use]
-pub(crate) fn shadow_query(from: &SurfaceHit, light: &LightSample) -> Option<RayQuery> {
-    if light.distant {
-        let origin = offset_ray_origin(from.point, from.point_error, from.normal, light.wi);
-        Some(RayQuery { origin, direction: light.wi, t_max: f32::INFINITY })
-    } else {
-        segment_query(from, light.point, light.point_error, light.normal)
-    }
-}
-
-/// The occlusion query of the segment from surface point `from` to the point `to` (with rounding
-/// error `to_error`, on a surface of normal `to_normal`): both ends are offset by their own
-/// rounding-error bounds, and the ray stops just short of the far end, as pbrt-v4's `SpawnRayTo`.
-/// `None` when the offset segment is empty.
-fn segment_query(from: &SurfaceHit, to: Vec3, to_error: Vec3, to_normal: Vec3) -> Option<RayQuery> {
-    let toward = to - from.point;
-    let origin = offset_ray_origin(from.point, from.point_error, from.normal, toward);
-    let end = offset_ray_origin(to, to_error, to_normal, origin - to);
-    let segment = end - origin;
-    let length = segment.length();
-    (length > 0.0).then(|| RayQuery { origin, direction: segment / length, t_max: length * (1.0 - 1e-4) })
 }

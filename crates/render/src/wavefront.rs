@@ -11,8 +11,9 @@
 //! combination of strategy, heuristic, light pick, continuation and roulette).
 //!
 //! What the stages change is the order of work: each stage runs one kind of code over up to
-//! [`BATCH`] paths (the closest-hit stage only traversal, the shadow stage only occlusion; in a
-//! small scene, on a CPU with AVX-512, both test packets of sixteen rays at once,
+//! [`BATCH`] paths (the closest-hit stage only traversal; the shadow stage computes its segments
+//! sixteen at a time in lanes, `shadow_query.rs`, and then only tests occlusion; in a small
+//! scene, on a CPU with AVX-512, both stages test packets of sixteen rays at once,
 //! `ray_packet.rs`), and
 //! finished paths leave the list of active ones after every bounce (compaction), so later
 //! stages touch only live paths. The batch's storage is allocated once per thread and reused.
@@ -28,9 +29,10 @@ use crate::light::LightSample;
 use crate::offset::offset_ray_origin;
 use crate::render::RenderJob;
 use crate::sampler::PixelSample;
-use crate::scene::{shadow_query, Scene, SurfaceHit};
+use crate::scene::{Scene, SurfaceHit};
 use crate::settings::RenderSettings;
 use crate::shading::ShadingFrame;
+use crate::shadow_query::shadow_queries;
 use crate::strategy::{DirectStrategy, RouletteMode};
 use crate::{max_channel, Rgb};
 
@@ -223,16 +225,17 @@ impl Batch {
         };
         self.queries.clear();
         owners.clear();
-        for (index, shadow_ray) in shadow_rays.iter().enumerate() {
-            match shadow_query(&shadow_ray.from, &shadow_ray.light) {
+        let queries = &mut self.queries;
+        shadow_queries(shadow_rays.iter().map(|shadow_ray| (&shadow_ray.from, &shadow_ray.light)), |index, query| {
+            match query {
                 // An empty segment: nothing can block it.
-                None => add(paths, shadow_ray),
+                None => add(paths, &shadow_rays[index]),
                 Some(query) => {
-                    self.queries.push(query);
+                    queries.push(query);
                     owners.push(index as u32);
                 }
             }
-        }
+        });
         scene.occluded_all(&self.queries, |query, occluded| {
             if !occluded {
                 add(paths, &shadow_rays[owners[query] as usize]);

@@ -1,0 +1,250 @@
+//! The occlusion query of a light sample: the shadow ray from a surface point to a point on a
+//! light, both ends offset off their surfaces, or the ray toward the environment.
+//!
+//! [`shadow_query`] answers for one light sample; [`shadow_queries`] answers for many, sixteen
+//! segments at a time in lanes (the wavefront's shadow stage). The lanes compute the scalar
+//! query's own f32 operations in its order (IEEE arithmetic, square root and division give the
+//! same bits in a vector lane as in a scalar register, and Rust never fuses a multiply and an
+//! add), so both give the same queries bit for bit and the two integrators stay identical. The
+//! per-ray work here is long and free of branches (two offsets, a square root and three
+//! divisions), the kind that pays in lanes: measured in `docs/performance.md`.
+
+use glam::Vec3;
+use multiversion::multiversion;
+
+use crate::bvh_traversal::RayQuery;
+use crate::light::LightSample;
+use crate::offset::{offset_ray_origin, offset_ray_origin_lane};
+use crate::scene::SurfaceHit;
+
+/// The occlusion query of light sample `light` seen from surface point `from`, or `None` when
+/// there is nothing to test (an empty segment, which nothing blocks).
+#[must_use]
+pub(crate) fn shadow_query(from: &SurfaceHit, light: &LightSample) -> Option<RayQuery> {
+    if light.distant {
+        let origin = offset_ray_origin(from.point, from.point_error, from.normal, light.wi);
+        Some(RayQuery { origin, direction: light.wi, t_max: f32::INFINITY })
+    } else {
+        segment_query(from, light.point, light.point_error, light.normal)
+    }
+}
+
+/// The occlusion query of the segment from surface point `from` to the point `to` (with rounding
+/// error `to_error`, on a surface of normal `to_normal`): both ends are offset by their own
+/// rounding-error bounds, and the ray stops just short of the far end, as pbrt-v4's `SpawnRayTo`.
+/// `None` when the offset segment is empty.
+#[must_use]
+pub(crate) fn segment_query(from: &SurfaceHit, to: Vec3, to_error: Vec3, to_normal: Vec3) -> Option<RayQuery> {
+    let toward = to - from.point;
+    let origin = offset_ray_origin(from.point, from.point_error, from.normal, toward);
+    let end = offset_ray_origin(to, to_error, to_normal, origin - to);
+    let segment = end - origin;
+    let length = segment.length();
+    (length > 0.0).then(|| RayQuery { origin, direction: segment / length, t_max: length * SEGMENT_END })
+}
+
+/// The fraction of an offset segment that its shadow ray tests: it stops just short of the far
+/// end, so that the light's own triangle never blocks it.
+const SEGMENT_END: f32 = 1.0 - 1e-4;
+
+/// Segments computed together.
+const SEGMENT_LANES: usize = 16;
+
+/// Hands `found(i, query)` what [`shadow_query`] returns for the `i`-th of `samples` (a surface
+/// point and a light sample seen from it), for each in order; segments to points on lights are
+/// computed sixteen at a time.
+pub(crate) fn shadow_queries<'a>(
+    samples: impl IntoIterator<Item = (&'a SurfaceHit, &'a LightSample)>,
+    mut found: impl FnMut(usize, Option<RayQuery>),
+) {
+    let mut segments = SegmentLanes::default();
+    let mut queries = SegmentQueries::default();
+    // The samples of the current group, in order.
+    let mut group: [Option<(&SurfaceHit, &LightSample)>; SEGMENT_LANES] = [None; SEGMENT_LANES];
+    let (mut filled, mut first) = (0, 0);
+    for (from, light) in samples {
+        segments.set(filled, from, light);
+        group[filled] = Some((from, light));
+        filled += 1;
+        if filled == SEGMENT_LANES {
+            answer_group(&segments, &mut queries, &group, first, &mut found);
+            first += SEGMENT_LANES;
+            filled = 0;
+        }
+    }
+    answer_group(&segments, &mut queries, &group[..filled], first, &mut found);
+}
+
+/// Hands `found` the queries of `group`, whose segments are in `segments`' first lanes and whose
+/// first sample is the `first`-th; a distant light sample is answered alone.
+fn answer_group(
+    segments: &SegmentLanes,
+    queries: &mut SegmentQueries,
+    group: &[Option<(&SurfaceHit, &LightSample)>],
+    first: usize,
+    found: &mut impl FnMut(usize, Option<RayQuery>),
+) {
+    if group.is_empty() {
+        return;
+    }
+    segment_queries(segments, queries);
+    for (lane, &sample) in group.iter().enumerate() {
+        let Some((from, light)) = sample else { continue };
+        let query = if light.distant { shadow_query(from, light) } else { queries.query(lane) };
+        found(first + lane, query);
+    }
+}
+
+/// The inputs of sixteen segments, coordinate by coordinate (structure of arrays).
+#[derive(Clone, Copy, Debug, Default)]
+struct SegmentLanes {
+    /// The shading points, their rounding-error bounds and their geometric normals.
+    from: [[[f32; SEGMENT_LANES]; 3]; 3],
+    /// The points on the lights, their rounding-error bounds and the lights' normals.
+    to: [[[f32; SEGMENT_LANES]; 3]; 3],
+}
+
+impl SegmentLanes {
+    /// Puts the segment from `from` to the point of `light` in lane `lane`.
+    #[inline]
+    fn set(&mut self, lane: usize, from: &SurfaceHit, light: &LightSample) {
+        let ends = [
+            (&mut self.from, [from.point, from.point_error, from.normal]),
+            (&mut self.to, [light.point, light.point_error, light.normal]),
+        ];
+        for (lanes, vectors) in ends {
+            for (coordinates, vector) in lanes.iter_mut().zip(vectors) {
+                for (axis, value) in vector.to_array().into_iter().enumerate() {
+                    coordinates[axis][lane] = value;
+                }
+            }
+        }
+    }
+}
+
+/// The queries of sixteen segments, coordinate by coordinate.
+#[derive(Clone, Copy, Debug, Default)]
+struct SegmentQueries {
+    /// The offset start of each segment.
+    origin: [[f32; SEGMENT_LANES]; 3],
+    /// The unit direction toward its offset end.
+    direction: [[f32; SEGMENT_LANES]; 3],
+    /// How far the shadow ray is tested.
+    t_max: [f32; SEGMENT_LANES],
+    /// False where the offset segment is empty.
+    nonempty: [bool; SEGMENT_LANES],
+}
+
+impl SegmentQueries {
+    /// The query of lane `lane`, or `None` for an empty segment.
+    #[inline]
+    fn query(&self, lane: usize) -> Option<RayQuery> {
+        let vector = |lanes: &[[f32; SEGMENT_LANES]; 3]| Vec3::new(lanes[0][lane], lanes[1][lane], lanes[2][lane]);
+        self.nonempty[lane].then(|| RayQuery {
+            origin: vector(&self.origin),
+            direction: vector(&self.direction),
+            t_max: self.t_max[lane],
+        })
+    }
+}
+
+/// [`segment_query`] in each lane, written as plain loops over the lanes that LLVM compiles to
+/// one AVX-512 (or two AVX2) passes: each operation is the scalar query's, in its order
+/// (`Vec3::dot` adds x, y, z from the left; `Vec3 / f32` divides each component).
+#[multiversion(targets(
+    "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
+    "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2"
+))]
+fn segment_queries(segments: &SegmentLanes, queries: &mut SegmentQueries) {
+    let [from, from_error, from_normal] = &segments.from;
+    let [to, to_error, to_normal] = &segments.to;
+    for lane in 0..SEGMENT_LANES {
+        let at = |lanes: &[[f32; SEGMENT_LANES]; 3]| [lanes[0][lane], lanes[1][lane], lanes[2][lane]];
+        let difference = |a: [f32; 3], b: [f32; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+        let (to_point, from_point) = (at(to), at(from));
+        let origin =
+            offset_ray_origin_lane(from_point, at(from_error), at(from_normal), difference(to_point, from_point));
+        let end = offset_ray_origin_lane(to_point, at(to_error), at(to_normal), difference(origin, to_point));
+        let segment = difference(end, origin);
+        let length = (segment[0] * segment[0] + segment[1] * segment[1] + segment[2] * segment[2]).sqrt();
+        for axis in 0..3 {
+            queries.origin[axis][lane] = origin[axis];
+            queries.direction[axis][lane] = segment[axis] / length;
+        }
+        queries.t_max[lane] = length * SEGMENT_END;
+        queries.nonempty[lane] = length > 0.0;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampler::SampleStream;
+
+    fn surface_point(point: Vec3, point_error: Vec3, normal: Vec3) -> SurfaceHit {
+        SurfaceHit { point, point_error, normal, shading_normal: None, triangle: 0, distance: 1.0 }
+    }
+
+    fn light_sample(point: Vec3, point_error: Vec3, normal: Vec3, distant: bool) -> LightSample {
+        LightSample {
+            point,
+            point_error,
+            normal,
+            radiance: crate::Rgb::ONE,
+            wi: Vec3::Y,
+            distance: 1.0,
+            pdf: 1.0,
+            distant,
+        }
+    }
+
+    fn bits(query: Option<RayQuery>) -> Option<[u32; 7]> {
+        query.map(|query| {
+            let [ox, oy, oz] = query.origin.to_array().map(f32::to_bits);
+            let [dx, dy, dz] = query.direction.to_array().map(f32::to_bits);
+            [ox, oy, oz, dx, dy, dz, query.t_max.to_bits()]
+        })
+    }
+
+    #[test]
+    fn lanes_give_the_scalar_queries_bit_for_bit() {
+        let mut stream = SampleStream::new(5, 0, 0);
+        let unit = |stream: &mut SampleStream| {
+            (Vec3::new(stream.next_1d(), stream.next_1d(), stream.next_1d()) - 0.5).normalize_or(Vec3::Z)
+        };
+        let mut pairs = Vec::new();
+        for index in 0..4_000u32 {
+            let scale = [1e-6f32, 1.0, 1024.0, 1e6][(index % 4) as usize];
+            let from_point = Vec3::new(stream.next_1d(), stream.next_1d(), stream.next_1d()) * scale;
+            let to_point = match index % 7 {
+                // The same point, and points a few floats apart: empty or nearly empty segments.
+                0 => from_point,
+                1 => Vec3::from_array(from_point.to_array().map(f32::next_up)),
+                _ => Vec3::new(stream.next_1d(), stream.next_1d(), stream.next_1d()) * scale,
+            };
+            // Exact points (no rounding error) at the same place make an empty segment.
+            let exact = index % 14 == 0;
+            let error = |stream: &mut SampleStream| Vec3::splat(stream.next_1d() * 1e-6 * scale * f32::from(!exact));
+            let axis_normal = [Vec3::X, Vec3::NEG_Y, Vec3::Z][(index % 3) as usize];
+            let from_normal = if index % 5 == 0 { axis_normal } else { unit(&mut stream) };
+            let from = surface_point(from_point, error(&mut stream), from_normal);
+            let to_normal = unit(&mut stream);
+            let light = light_sample(to_point, error(&mut stream), to_normal, index % 11 == 0);
+            pairs.push((from, light));
+        }
+        let mut answers = Vec::new();
+        shadow_queries(pairs.iter().map(|(from, light)| (from, light)), |index, query| {
+            assert_eq!(index, answers.len(), "in order");
+            answers.push(query);
+        });
+        assert_eq!(answers.len(), pairs.len());
+        let mut empty = 0;
+        for ((from, light), answer) in pairs.iter().zip(answers) {
+            let scalar = shadow_query(from, light);
+            empty += usize::from(scalar.is_none());
+            assert_eq!(bits(answer), bits(scalar), "from {from:?} to {light:?}");
+        }
+        // Coincident exact ends give empty segments, and the lanes must say so too.
+        assert!(empty > 100, "{empty} empty segments");
+    }
+}
