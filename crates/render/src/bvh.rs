@@ -14,7 +14,7 @@ pub use obvhs::BvhBuildParams;
 
 use crate::bvh_traversal::{self, PendingChild, RayQuery};
 use crate::ray_packet::{self, PacketHit, PACKET_LANES, PACKET_SCENE_TRIANGLES};
-use crate::triangle::{ShearedRay, TriangleHit, TriangleVertices};
+use crate::triangle::{TriangleHit, TriangleVertices};
 use crate::wide_node::{self, WideNode};
 
 /// A BVH plus the triangles it indexes, stored in BVH leaf order for locality.
@@ -113,14 +113,8 @@ impl Bvh {
     pub(crate) fn closest_hits_by_packets(&self, queries: &[RayQuery], mut found: impl FnMut(Option<BvhHit>)) {
         let mut packet_hits = [PacketHit::Miss; PACKET_LANES];
         for packet in queries.chunks(PACKET_LANES) {
-            let (rays, t_max) = sheared_rays(packet);
             let packet_hits = &mut packet_hits[..packet.len()];
-            ray_packet::closest_hits(
-                &self.ordered_triangles,
-                &rays[..packet.len()],
-                &t_max[..packet.len()],
-                packet_hits,
-            );
+            ray_packet::closest_hits(&self.ordered_triangles, packet, packet_hits);
             for (query, packet_hit) in packet.iter().zip(packet_hits.iter()) {
                 found(match *packet_hit {
                     PacketHit::Miss => None,
@@ -147,14 +141,8 @@ impl Bvh {
     pub(crate) fn occluded_rays_by_packets(&self, queries: &[RayQuery], mut found: impl FnMut(usize, bool)) {
         let mut packet_occluded = [false; PACKET_LANES];
         for (packet_index, packet) in queries.chunks(PACKET_LANES).enumerate() {
-            let (rays, t_max) = sheared_rays(packet);
             let packet_occluded = &mut packet_occluded[..packet.len()];
-            ray_packet::occluded(
-                &self.ordered_triangles,
-                &rays[..packet.len()],
-                &t_max[..packet.len()],
-                packet_occluded,
-            );
+            ray_packet::occluded(&self.ordered_triangles, packet, packet_occluded);
             for (lane, &occluded) in packet_occluded.iter().enumerate() {
                 found(packet_index * PACKET_LANES + lane, occluded);
             }
@@ -181,19 +169,6 @@ impl Bvh {
             + self.triangle_ids.len() * 4
             + self.ordered_triangles.len() * std::mem::size_of::<TriangleVertices>()
     }
-}
-
-/// The watertight test's rays and the ends of `queries` (at most [`PACKET_LANES`]); unused lanes
-/// repeat the first.
-fn sheared_rays(queries: &[RayQuery]) -> ([ShearedRay; PACKET_LANES], [f32; PACKET_LANES]) {
-    let first = ShearedRay::new(queries[0].origin, queries[0].direction);
-    let mut rays = [first; PACKET_LANES];
-    let mut t_max = [queries[0].t_max; PACKET_LANES];
-    for (lane, query) in queries.iter().enumerate() {
-        rays[lane] = ShearedRay::new(query.origin, query.direction);
-        t_max[lane] = query.t_max;
-    }
-    (rays, t_max)
 }
 
 thread_local! {

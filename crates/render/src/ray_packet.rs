@@ -24,6 +24,7 @@
 
 use multiversion::multiversion;
 
+use crate::bvh_traversal::RayQuery;
 use crate::triangle::{larger, smaller, ShearedRay, TriangleHit, TriangleVertices};
 
 /// Rays per packet: one AVX-512 register of floats, two of AVX.
@@ -76,25 +77,50 @@ struct Lanes {
 }
 
 impl Lanes {
-    /// The lanes of `rays` (at most [`PACKET_LANES`]); unused lanes copy the first ray.
+    /// The lanes of `queries` (at most [`PACKET_LANES`]); unused lanes copy the last ray. Each
+    /// lane computes what [`ShearedRay::new`] computes, in its order, so that
+    /// [`Self::sheared_ray`] is that ray bit for bit; in lanes, its three divisions per ray are
+    /// one pass for the packet.
     #[inline(always)]
-    fn new(rays: &[ShearedRay]) -> Self {
+    fn new(queries: &[RayQuery]) -> Self {
+        let mut origin = [[0.0; PACKET_LANES]; 3];
+        let mut direction = [[0.0; PACKET_LANES]; 3];
+        for lane in 0..PACKET_LANES {
+            let query = &queries[lane.min(queries.len() - 1)];
+            for axis in 0..3 {
+                origin[axis][lane] = query.origin[axis];
+                direction[axis][lane] = query.direction[axis];
+            }
+        }
         let mut lanes =
             Self { origin: [[0.0; PACKET_LANES]; 3], shear: [[0.0; PACKET_LANES]; 3], axis_z: [2; PACKET_LANES] };
         for lane in 0..PACKET_LANES {
-            let ray = &rays[lane.min(rays.len() - 1)];
-            let axes = ray.axes();
-            let origin = ray.origin();
-            let (shear_x, shear_y, shear_z) = ray.shear();
-            for (coordinate, &axis) in axes.iter().enumerate() {
-                lanes.origin[coordinate][lane] = origin[axis];
+            let components =
+                |vectors: &[[f32; PACKET_LANES]; 3]| [vectors[0][lane], vectors[1][lane], vectors[2][lane]];
+            let [x, y, z] = components(&direction).map(f32::abs);
+            let x_beats_y = x > y;
+            let x_largest = x_beats_y & (x > z);
+            let y_largest = !x_beats_y & (y > z);
+            let axis_z = 2 - 2 * u8::from(x_largest) - u8::from(y_largest);
+            let along = along_axes(axis_z);
+            let [along_x, along_y, along_z] = along(components(&direction));
+            let origin = along(components(&origin));
+            for (coordinates, value) in lanes.origin.iter_mut().zip(origin) {
+                coordinates[lane] = value;
             }
-            lanes.shear[0][lane] = shear_x;
-            lanes.shear[1][lane] = shear_y;
-            lanes.shear[2][lane] = shear_z;
-            lanes.axis_z[lane] = axes[2] as u8;
+            lanes.shear[0][lane] = along_x / along_z;
+            lanes.shear[1][lane] = along_y / along_z;
+            lanes.shear[2][lane] = 1.0 / along_z;
+            lanes.axis_z[lane] = axis_z;
         }
         lanes
+    }
+
+    /// Lane `lane`'s ray for the scalar test; `query` is the lane's own.
+    #[inline(always)]
+    fn sheared_ray(&self, lane: usize, query: &RayQuery) -> ShearedRay {
+        let shear = [self.shear[0][lane], self.shear[1][lane], self.shear[2][lane]];
+        ShearedRay::from_parts(query.origin, self.axis_z[lane], shear)
     }
 
     /// The lanes (bit `lane`) where the scalar test of `triangle` could accept a distance in
@@ -106,14 +132,7 @@ impl Lanes {
         let mut may_hit = [false; PACKET_LANES];
         let mut distance = [0.0; PACKET_LANES];
         for lane in 0..PACKET_LANES {
-            // The components along the lane's axes x, y, z (`CYCLIC_SHIFT` of `triangle.rs`), as
-            // selects: a dominant axis 0 maps (y, z, x), 1 maps (z, x, y), 2 keeps (x, y, z).
-            let axis_z = self.axis_z[lane];
-            let along = |vertex: glam::Vec3| match axis_z {
-                0 => [vertex.y, vertex.z, vertex.x],
-                1 => [vertex.z, vertex.x, vertex.y],
-                _ => [vertex.x, vertex.y, vertex.z],
-            };
+            let along = |vertex: glam::Vec3| along_axes(self.axis_z[lane])(vertex.to_array());
             let relative = |vertex: glam::Vec3| {
                 let [x, y, z] = along(vertex);
                 [x - self.origin[0][lane], y - self.origin[1][lane], z - self.origin[2][lane]]
@@ -153,24 +172,36 @@ impl Lanes {
     }
 }
 
-/// The closest hit in (0, `t_max[i]`) of each of `rays` (at most [`PACKET_LANES`]) among
+/// The components of a vector along a ray's axes x, y and z for dominant axis `axis_z`
+/// (`CYCLIC_SHIFT` of `triangle.rs`), as selects that vectorise: 0 maps (y, z, x), 1 maps
+/// (z, x, y), 2 keeps (x, y, z).
+#[inline(always)]
+fn along_axes(axis_z: u8) -> impl Fn([f32; 3]) -> [f32; 3] {
+    move |[x, y, z]| match axis_z {
+        0 => [y, z, x],
+        1 => [z, x, y],
+        _ => [x, y, z],
+    }
+}
+
+/// The closest hit in (0, `t_max`) of each of `queries` (at most [`PACKET_LANES`]) among
 /// `triangles`, into `hits[i]`.
 #[multiversion(targets(
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2"
 ))]
-pub(crate) fn closest_hits(triangles: &[TriangleVertices], rays: &[ShearedRay], t_max: &[f32], hits: &mut [PacketHit]) {
-    let count = rays.len();
-    debug_assert!(count <= PACKET_LANES && t_max.len() == count && hits.len() == count);
-    let lanes = Lanes::new(rays);
+pub(crate) fn closest_hits(triangles: &[TriangleVertices], queries: &[RayQuery], hits: &mut [PacketHit]) {
+    let count = queries.len();
+    debug_assert!(count <= PACKET_LANES && hits.len() == count);
+    let lanes = Lanes::new(queries);
     // Unused lanes copy a ray, and an edge function of exactly zero passes the filter anyway.
     let used = (1u32 << count) - 1;
     // Each lane's bound: its closest distance so far, or its t_max. The filter and the scalar
     // test are asked for distances up to and including it, so that a tie is seen.
     let mut bound = [0.0f32; PACKET_LANES];
     let mut limit = [-1.0f32; PACKET_LANES];
-    bound[..count].copy_from_slice(t_max);
-    for lane in 0..count {
+    for (lane, query) in queries.iter().enumerate() {
+        bound[lane] = query.t_max;
         limit[lane] = bound[lane].next_up();
         hits[lane] = PacketHit::Miss;
     }
@@ -181,7 +212,7 @@ pub(crate) fn closest_hits(triangles: &[TriangleVertices], rays: &[ShearedRay], 
         while may_hit != 0 {
             let lane = may_hit.trailing_zeros() as usize;
             may_hit &= may_hit - 1;
-            let Some(hit) = triangle.intersect(&rays[lane], limit[lane]) else { continue };
+            let Some(hit) = triangle.intersect(&lanes.sheared_ray(lane, &queries[lane]), limit[lane]) else { continue };
             if hit.t != distance[lane] {
                 // An edge function or the distance redone in f64: acceptance then depends on
                 // more than the distance, and so on the order.
@@ -201,21 +232,23 @@ pub(crate) fn closest_hits(triangles: &[TriangleVertices], rays: &[ShearedRay], 
     }
 }
 
-/// Whether anything among `triangles` lies in (0, `t_max[i]`) along each of `rays` (at most
+/// Whether anything among `triangles` lies in (0, `t_max`) along each of `queries` (at most
 /// [`PACKET_LANES`]), into `occluded[i]`.
 #[multiversion(targets(
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2"
 ))]
-pub(crate) fn occluded(triangles: &[TriangleVertices], rays: &[ShearedRay], t_max: &[f32], occluded: &mut [bool]) {
-    let count = rays.len();
-    debug_assert!(count <= PACKET_LANES && t_max.len() == count && occluded.len() == count);
-    let lanes = Lanes::new(rays);
+pub(crate) fn occluded(triangles: &[TriangleVertices], queries: &[RayQuery], occluded: &mut [bool]) {
+    let count = queries.len();
+    debug_assert!(count <= PACKET_LANES && occluded.len() == count);
+    let lanes = Lanes::new(queries);
     // Unused lanes copy a ray, and an edge function of exactly zero passes the filter anyway.
     let used = (1u32 << count) - 1;
     // A lane that is answered (or unused) gets a negative bound, which no distance passes.
     let mut limit = [-1.0f32; PACKET_LANES];
-    limit[..count].copy_from_slice(t_max);
+    for (lane, query) in queries.iter().enumerate() {
+        limit[lane] = query.t_max;
+    }
     occluded.fill(false);
     let mut open = count;
     for triangle in triangles {
@@ -224,7 +257,7 @@ pub(crate) fn occluded(triangles: &[TriangleVertices], rays: &[ShearedRay], t_ma
         while may_hit != 0 {
             let lane = may_hit.trailing_zeros() as usize;
             may_hit &= may_hit - 1;
-            if triangle.intersect(&rays[lane], limit[lane]).is_some() {
+            if triangle.intersect(&lanes.sheared_ray(lane, &queries[lane]), limit[lane]).is_some() {
                 occluded[lane] = true;
                 limit[lane] = -1.0;
                 open -= 1;
@@ -242,7 +275,6 @@ mod tests {
 
     use super::*;
     use crate::bvh::Bvh;
-    use crate::bvh_traversal::RayQuery;
     use crate::sampler::SampleStream;
 
     /// A coordinate in [-3, 3) on a grid of quarters.
@@ -312,10 +344,13 @@ mod tests {
                     assert_eq!(index, blocked.len());
                     blocked.push(occluded);
                 });
-                let rays: Vec<ShearedRay> = packet.iter().map(|q| ShearedRay::new(q.origin, q.direction)).collect();
-                let t_max: Vec<f32> = packet.iter().map(|q| q.t_max).collect();
+                let lanes = Lanes::new(packet);
+                for (lane, query) in packet.iter().enumerate() {
+                    let sheared = ShearedRay::new(query.origin, query.direction);
+                    assert_eq!(lanes.sheared_ray(lane, query), sheared, "lane {lane} of {query:?}");
+                }
                 let mut packet_hits = vec![PacketHit::Miss; packet.len()];
-                closest_hits(bvh.ordered_triangles(), &rays, &t_max, &mut packet_hits);
+                closest_hits(bvh.ordered_triangles(), packet, &mut packet_hits);
                 undecided += packet_hits.iter().filter(|&&hit| hit == PacketHit::Undecided).count();
                 assert_eq!((found.len(), blocked.len()), (packet.len(), packet.len()));
                 for (lane, query) in packet.iter().enumerate() {

@@ -9,7 +9,7 @@
 use glam::{Vec3, Vec3A};
 
 /// A ray prepared for the watertight test: the dominant axis and the shear.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ShearedRay {
     origin: Vec3A,
     /// The axis of the direction's largest component, which the shear maps to +z.
@@ -53,6 +53,14 @@ impl ShearedRay {
 }
 
 impl ShearedRay {
+    /// The ray that [`Self::new`] prepares from `origin` and a direction of dominant axis
+    /// `axis_z` and shear factors `shear`, computed elsewhere (by a packet's lanes).
+    #[inline]
+    #[must_use]
+    pub(crate) fn from_parts(origin: Vec3, axis_z: u8, [shear_x, shear_y, shear_z]: [f32; 3]) -> Self {
+        Self { origin: origin.into(), axis_z, shear_x, shear_y, shear_z }
+    }
+
     /// The axes that the shear maps to x, y and z (z the direction's dominant one), in the
     /// order the scalar test uses them.
     #[inline]
