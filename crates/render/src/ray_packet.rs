@@ -25,7 +25,7 @@
 use multiversion::multiversion;
 
 use crate::bvh_traversal::RayQuery;
-use crate::triangle::{larger, smaller, ShearedRay, TriangleHit, TriangleVertices};
+use crate::triangle::{dominant_axis, larger, shear, smaller, ShearedRay, TriangleHit, TriangleVertices};
 
 /// Rays per packet: one AVX-512 register of floats, two of AVX.
 pub(crate) const PACKET_LANES: usize = 16;
@@ -78,7 +78,7 @@ struct Lanes {
 
 impl Lanes {
     /// The lanes of `queries` (at most [`PACKET_LANES`]); unused lanes copy the last ray. Each
-    /// lane computes what [`ShearedRay::new`] computes, in its order, so that
+    /// lane computes what [`ShearedRay::new`] computes, with its functions, so that
     /// [`Self::sheared_ray`] is that ray bit for bit; in lanes, its three divisions per ray are
     /// one pass for the packet.
     #[inline(always)]
@@ -97,20 +97,15 @@ impl Lanes {
         for lane in 0..PACKET_LANES {
             let components =
                 |vectors: &[[f32; PACKET_LANES]; 3]| [vectors[0][lane], vectors[1][lane], vectors[2][lane]];
-            let [x, y, z] = components(&direction).map(f32::abs);
-            let x_beats_y = x > y;
-            let x_largest = x_beats_y & (x > z);
-            let y_largest = !x_beats_y & (y > z);
-            let axis_z = 2 - 2 * u8::from(x_largest) - u8::from(y_largest);
+            let axis_z = dominant_axis(components(&direction));
             let along = along_axes(axis_z);
-            let [along_x, along_y, along_z] = along(components(&direction));
             let origin = along(components(&origin));
             for (coordinates, value) in lanes.origin.iter_mut().zip(origin) {
                 coordinates[lane] = value;
             }
-            lanes.shear[0][lane] = along_x / along_z;
-            lanes.shear[1][lane] = along_y / along_z;
-            lanes.shear[2][lane] = 1.0 / along_z;
+            for (factors, value) in lanes.shear.iter_mut().zip(shear(along(components(&direction)))) {
+                factors[lane] = value;
+            }
             lanes.axis_z[lane] = axis_z;
         }
         lanes

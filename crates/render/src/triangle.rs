@@ -27,29 +27,37 @@ impl ShearedRay {
     #[inline]
     #[must_use]
     pub fn new(origin: Vec3, direction: Vec3) -> Self {
-        // The axis of the largest magnitude, ties to the later axis, computed from the compares
-        // without branching: on incoherent rays an if-chain here costs about three mispredicted
-        // branches in four rays (cachegrind's branch simulation, diffuse rays on a large mesh).
-        let magnitude = direction.abs();
-        let x_beats_y = magnitude.x > magnitude.y;
-        let x_largest = x_beats_y & (magnitude.x > magnitude.z);
-        let y_largest = !x_beats_y & (magnitude.y > magnitude.z);
-        let axis_z = 2 - 2 * u8::from(x_largest) - u8::from(y_largest);
+        let axis_z = dominant_axis(direction.to_array());
         // The paper also swaps x and y when looking down -z, to keep the winding; intersection
         // here is two-sided, and the swap only flips the sign of every edge function at once,
         // which changes neither t nor the barycentrics. Without it the axes are a cyclic shift,
         // known at compile time in `intersect_along`. The components are picked by indexing,
         // not by `if` or `match`, which LLVM compiles to branches here.
         let components = direction.to_array();
-        let [along_x, along_y, along_z] = CYCLIC_SHIFT[usize::from(axis_z)].map(|axis| components[axis]);
-        Self {
-            origin: origin.into(),
-            axis_z,
-            shear_x: along_x / along_z,
-            shear_y: along_y / along_z,
-            shear_z: 1.0 / along_z,
-        }
+        let [shear_x, shear_y, shear_z] = shear(CYCLIC_SHIFT[usize::from(axis_z)].map(|axis| components[axis]));
+        Self { origin: origin.into(), axis_z, shear_x, shear_y, shear_z }
     }
+}
+
+/// The axis of `direction`'s largest magnitude, ties to the later axis, computed from the
+/// compares without branching: on incoherent rays an if-chain here costs about three mispredicted
+/// branches in four rays (cachegrind's branch simulation, diffuse rays on a large mesh).
+#[inline(always)]
+#[must_use]
+pub(crate) fn dominant_axis(direction: [f32; 3]) -> u8 {
+    let [x, y, z] = direction.map(f32::abs);
+    let x_beats_y = x > y;
+    let x_largest = x_beats_y & (x > z);
+    let y_largest = !x_beats_y & (y > z);
+    2 - 2 * u8::from(x_largest) - u8::from(y_largest)
+}
+
+/// The shear factors of a direction given along its ray's axes x, y, z (z the dominant one): x
+/// and y lose `x / z` and `y / z` times z, and z is scaled by `1 / z`.
+#[inline(always)]
+#[must_use]
+pub(crate) fn shear([along_x, along_y, along_z]: [f32; 3]) -> [f32; 3] {
+    [along_x / along_z, along_y / along_z, 1.0 / along_z]
 }
 
 impl ShearedRay {
