@@ -11,12 +11,11 @@
 //! combination of strategy, heuristic, light pick, continuation and roulette).
 //!
 //! What the stages change is the order of work: each stage runs one kind of code over up to
-//! [`BATCH`] paths (the closest-hit stage only traversal; the shadow stage computes its segments
-//! sixteen at a time in lanes, `shadow_query.rs`, and then only tests occlusion; in a small
-//! scene, on a CPU with AVX-512, both stages test packets of sixteen rays at once,
-//! `ray_packet.rs`), and
-//! finished paths leave the list of active ones after every bounce (compaction), so later
-//! stages touch only live paths. The batch's storage is allocated once per thread and reused.
+//! [`BATCH`] paths, and finished paths leave the list of active ones after every bounce
+//! (compaction), so later stages touch only live paths. The closest-hit stage only traverses;
+//! the shadow stage computes its segments sixteen at a time in lanes (`shadow_query.rs`) and then
+//! only tests occlusion; in a small scene, on a CPU with AVX-512, both test packets of sixteen
+//! rays at once (`ray_packet.rs`). The batch's storage is allocated once per thread and reused.
 
 use std::cell::RefCell;
 use std::ops::Range;
