@@ -111,16 +111,12 @@ impl Bvh {
 
     /// [`Self::closest_hits`] by packets, on any scene and CPU.
     pub(crate) fn closest_hits_by_packets(&self, queries: &[RayQuery], mut found: impl FnMut(Option<BvhHit>)) {
-        let mut packet_hits = [PacketHit::Miss; PACKET_LANES];
+        let mut packet_hits: [PacketHit; PACKET_LANES] = [None; PACKET_LANES];
         for packet in queries.chunks(PACKET_LANES) {
             let packet_hits = &mut packet_hits[..packet.len()];
             ray_packet::closest_hits(&self.ordered_triangles, packet, packet_hits);
-            for (query, packet_hit) in packet.iter().zip(packet_hits.iter()) {
-                found(match *packet_hit {
-                    PacketHit::Miss => None,
-                    PacketHit::Hit(slot, hit) => Some(BvhHit { triangle: self.triangle_ids[slot], hit }),
-                    PacketHit::Undecided => self.closest_hit(query.origin, query.direction, query.t_max),
-                });
+            for &packet_hit in packet_hits.iter() {
+                found(packet_hit.map(|(slot, hit)| BvhHit { triangle: self.triangle_ids[slot], hit }));
             }
         }
     }

@@ -11,12 +11,11 @@
 //!   test could accept: when an edge function is exactly zero (redone in f64 by the scalar test),
 //!   or when the signs agree, the determinant is non-zero and the distance lies in range.
 //! - A ray's triangles are visited in slot order (the tree's leaf order) with a shrinking bound.
-//!   Where the scalar test's distance is the filter's (no edge function zero, no f64 distance),
-//!   it accepts exactly the distances up to the bound, so the closest hit is the one of least
-//!   distance and, of two at exactly that distance, the lower slot: the tree's rule, whatever
-//!   order it meets them in. Where an edge function or the distance is redone in f64, acceptance
-//!   depends on more than the distance, and so on the order: such a ray is reported
-//!   [`PacketHit::Undecided`] and its caller asks the tree.
+//!   The scalar test accepts a hit exactly when its reported distance is below the bound (it
+//!   reports the f32 distance even where f64 proves the hit in front), so the closest hit is
+//!   the one of least distance and, of two at exactly that distance, the lower slot: the tree's
+//!   rule, whatever order either meets them in. Where no edge function is zero that distance is
+//!   the filter's, bit for bit, so the filter drops no triangle the scalar test would keep.
 //! - Occlusion needs any hit at all, which no order changes.
 //!
 //! The lanes are plain loops over arrays, which the compiler turns into vector code for the
@@ -55,16 +54,9 @@ pub(crate) fn packets_pay() -> bool {
 /// 984-triangle one three times slower (`docs/performance.md`).
 pub(crate) const PACKET_SCENE_TRIANGLES: usize = 128;
 
-/// What a packet's closest-hit query found for one ray.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) enum PacketHit {
-    /// No triangle in range.
-    Miss,
-    /// The closest hit: the triangle's slot and where it is hit.
-    Hit(usize, TriangleHit),
-    /// The order of the tests could decide (a distance redone in f64): the tree decides.
-    Undecided,
-}
+/// What a packet's closest-hit query found for one ray: the slot of the closest triangle and
+/// where it is hit, or `None`.
+pub(crate) type PacketHit = Option<(usize, TriangleHit)>;
 
 /// The rays of one packet as lanes: origin, axes and shear of each ray's watertight test.
 struct Lanes {
@@ -198,31 +190,21 @@ pub(crate) fn closest_hits(triangles: &[TriangleVertices], queries: &[RayQuery],
     for (lane, query) in queries.iter().enumerate() {
         bound[lane] = query.t_max;
         limit[lane] = bound[lane].next_up();
-        hits[lane] = PacketHit::Miss;
+        hits[lane] = None;
     }
-    let mut undecided = [false; PACKET_LANES];
     for (slot, triangle) in triangles.iter().enumerate() {
-        let (mut may_hit, distance) = lanes.may_hit(triangle, &limit);
+        let (mut may_hit, _) = lanes.may_hit(triangle, &limit);
         may_hit &= used;
         while may_hit != 0 {
             let lane = may_hit.trailing_zeros() as usize;
             may_hit &= may_hit - 1;
             let Some(hit) = triangle.intersect(&lanes.sheared_ray(lane, &queries[lane]), limit[lane]) else { continue };
-            if hit.t != distance[lane] {
-                // An edge function or the distance redone in f64: acceptance then depends on
-                // more than the distance, and so on the order.
-                undecided[lane] = true;
-            } else if hit.t < bound[lane] {
-                hits[lane] = PacketHit::Hit(slot, hit);
+            // As close as the closest so far: the lower slot, met first here, keeps it.
+            if hit.t < bound[lane] {
+                hits[lane] = Some((slot, hit));
                 bound[lane] = hit.t;
                 limit[lane] = hit.t.next_up();
             }
-            // As close as the closest so far: the lower slot, met first here, keeps it.
-        }
-    }
-    for lane in 0..count {
-        if undecided[lane] {
-            hits[lane] = PacketHit::Undecided;
         }
     }
 }
@@ -319,7 +301,7 @@ mod tests {
     #[test]
     fn packets_answer_what_the_tree_answers() {
         let mut stream = SampleStream::new(41, 0, 0);
-        let (mut hits, mut ties, mut undecided, mut occluded_count, mut queries_tested) = (0, 0, 0, 0, 0);
+        let (mut hits, mut ties, mut redone, mut occluded_count, mut queries_tested) = (0, 0, 0, 0, 0);
         for scene_index in 0..40 {
             let triangles = grid_scene(&mut stream, 4 + scene_index % 40);
             let bvh = Bvh::build(&triangles);
@@ -344,9 +326,6 @@ mod tests {
                     let sheared = ShearedRay::new(query.origin, query.direction);
                     assert_eq!(lanes.sheared_ray(lane, query), sheared, "lane {lane} of {query:?}");
                 }
-                let mut packet_hits = vec![PacketHit::Miss; packet.len()];
-                closest_hits(bvh.ordered_triangles(), packet, &mut packet_hits);
-                undecided += packet_hits.iter().filter(|&&hit| hit == PacketHit::Undecided).count();
                 assert_eq!((found.len(), blocked.len()), (packet.len(), packet.len()));
                 for (lane, query) in packet.iter().enumerate() {
                     let expected = bvh.closest_hit(query.origin, query.direction, query.t_max);
@@ -363,17 +342,89 @@ mod tests {
                         .collect();
                     let least = distances.iter().copied().fold(f32::INFINITY, f32::min);
                     ties += usize::from(distances.iter().filter(|&&t| t == least).count() > 1);
+                    // A hit whose distance is not the filter's (an edge function redone in f64).
+                    let single = Lanes::new(std::slice::from_ref(query));
+                    redone += usize::from(bvh.ordered_triangles().iter().any(|triangle| {
+                        let (_, distance) = single.may_hit(triangle, &[f32::INFINITY; PACKET_LANES]);
+                        triangle.intersect(&sheared, query.t_max).is_some_and(|hit| hit.t != distance[0])
+                    }));
                     occluded_count += usize::from(expected_occluded);
                     queries_tested += 1;
                 }
             }
         }
-        // The rays must meet the cases: hits and misses, ties, and rays the packets leave to the
-        // tree.
+        // The rays must meet the cases: hits and misses, ties, and hits whose distance is not
+        // the filter's.
         assert!(hits > queries_tested / 4 && hits < queries_tested, "{hits} of {queries_tested} hit");
         assert!(occluded_count > queries_tested / 4 && occluded_count < queries_tested);
         assert!(ties > 100, "{ties} rays met two triangles at their least distance");
-        assert!(undecided > 10, "{undecided} rays were undecided");
-        println!("{queries_tested} rays: {hits} hit, {ties} ties, {occluded_count} occluded, {undecided} undecided");
+        assert!(redone > 10, "{redone} rays met a triangle whose edge functions were redone");
+        println!("{queries_tested} rays: {hits} hit, {ties} ties, {occluded_count} occluded, {redone} redone");
+    }
+
+    #[test]
+    fn grazing_rays_get_the_trees_hit_whatever_the_order() {
+        // A grazing ray just above a floor 2048 wide: the f32 bound on the floor's distance
+        // cannot tell it from zero, so f64 decides that the hit is in front, and the f64
+        // distance differs from the f32 one by up to 1e-4 of it. A small triangle across the ray
+        // between the two distances must then lose or win the same way in every order of tests:
+        // in the packets' slot order as in the tree's nearest-first order, and in both orders of
+        // two triangles.
+        let floor = [Vec3::new(-1024.0, 0.0, -1024.0), Vec3::new(1024.0, 0.0, -1024.0), Vec3::new(0.0, 0.0, 1024.0)];
+        let mut stream = SampleStream::new(43, 0, 0);
+        let mut between = 0;
+        for _ in 0..20_000 {
+            let height = 1e-3 + stream.next_1d() * 1e-2;
+            let origin = Vec3::new(stream.next_1d() - 0.5, height, stream.next_1d() - 0.5);
+            let direction =
+                Vec3::new(stream.next_1d() - 0.5, -height * (0.2 + stream.next_1d()), stream.next_1d() - 0.5);
+            let query = RayQuery { origin, direction, t_max: f32::INFINITY };
+            let ray = ShearedRay::new(origin, direction);
+            if TriangleVertices(floor).intersect(&ray, f32::INFINITY).is_none() {
+                continue;
+            }
+            // The filter's distance is the scalar test's f32 one.
+            let (_, distance) = Lanes::new(std::slice::from_ref(&query))
+                .may_hit(&TriangleVertices(floor), &[f32::INFINITY; PACKET_LANES]);
+            let f32_distance = distance[0];
+            let Some(f64_distance) = distance_in_f64(&floor, origin, direction) else { continue };
+            if !(f64_distance < f32_distance) {
+                continue;
+            }
+            let middle = ((f64::from(f64_distance) + f64::from(f32_distance)) / 2.0) as f32;
+            let centre = origin + direction * middle;
+            let (across, up) = direction.any_orthonormal_pair();
+            let size = 1e-4 * direction.length();
+            let small = [centre + across * size, centre - across * size + up * size, centre - up * size];
+            let Some(small_hit) = TriangleVertices(small).intersect(&ray, f32::INFINITY) else { continue };
+            if !(small_hit.t > f64_distance && small_hit.t < f32_distance) {
+                continue;
+            }
+            between += 1;
+            for triangles in [[floor, small], [small, floor]] {
+                let bvh = Bvh::build(&triangles);
+                let expected = bvh.closest_hit(origin, direction, f32::INFINITY);
+                // The hit of least reported distance, in any order.
+                let least = triangles
+                    .iter()
+                    .filter_map(|&vertices| TriangleVertices(vertices).intersect(&ray, f32::INFINITY))
+                    .map(|hit| hit.t)
+                    .fold(f32::INFINITY, f32::min);
+                assert_eq!(expected.map(|found| found.hit.t), Some(least), "ray {query:?}");
+                let mut found = Vec::new();
+                bvh.closest_hits_by_packets(std::slice::from_ref(&query), |hit| found.push(hit));
+                assert_eq!(found, [expected], "ray {query:?}");
+            }
+        }
+        assert!(between > 1_000, "{between} rays met a triangle between the floor's two distances");
+    }
+
+    /// The distance to `triangle` along the ray, computed in f64 (a plane intersection).
+    fn distance_in_f64(triangle: &[Vec3; 3], origin: Vec3, direction: Vec3) -> Option<f32> {
+        let [a, b, c] = triangle.map(|vertex| vertex.as_dvec3());
+        let normal = (b - a).cross(c - a);
+        let (origin, direction) = (origin.as_dvec3(), direction.as_dvec3());
+        let t = normal.dot(a - origin) / normal.dot(direction);
+        (t > 0.0).then_some(t as f32)
     }
 }

@@ -173,27 +173,28 @@ impl TriangleVertices {
             f64::from(determinant),
             f64::from(f32::EPSILON) * 0.5,
         );
-        let mut t = t;
-        if f64::from(t) <= delta_t {
+        if f64::from(t) <= delta_t && !self.in_front_in_f64::<X, Y, Z>(ray) {
             // The f32 bound cannot tell this t from zero. It is loose on large triangles: a ray
             // leaving a wall 0.007 above a 1024-wide floor meets the floor at t = 0.015 with a
             // bound of 0.028, and rejecting it let the ray through the floor (found against
             // Embree on 500 000 rays). In f64 the same bound is 2^29 times tighter, so only t
             // within rounding of zero (an origin on the plane) is still rejected.
-            t = self.distance_in_f64::<X, Y, Z>(ray)?;
-            if !(t < t_max) {
-                return None;
-            }
+            return None;
         }
+        // The f32 t is the one reported, also where f64 decided: whether a hit is accepted then
+        // depends on `t_max` only through that t, so that a closest-hit query keeps the same hit
+        // whatever order it tests the triangles in (an f64 distance, which for a grazing ray can
+        // differ from the f32 one by 1e-4 of it, would let a triangle lying between the two win
+        // or lose by the order).
         let inverse = 1.0 / determinant;
         Some(TriangleHit { t, barycentric: Vec3::new(u * inverse, v * inverse, w * inverse) })
     }
 
-    /// The hit distance recomputed in f64 from the same inputs and the same sheared frame, if
-    /// it is provably positive by the f64 version of the bound above; the inside test stays the
-    /// f32 one (the watertight decision).
+    /// True when the hit distance, recomputed in f64 from the same inputs and the same sheared
+    /// frame, is provably positive by the f64 version of the bound above; the inside test stays
+    /// the f32 one (the watertight decision).
     #[cold]
-    fn distance_in_f64<const X: usize, const Y: usize, const Z: usize>(&self, ray: &ShearedRay) -> Option<f32> {
+    fn in_front_in_f64<const X: usize, const Y: usize, const Z: usize>(&self, ray: &ShearedRay) -> bool {
         let origin = ray.origin.to_array().map(f64::from);
         let [a, b, c] =
             self.0.map(|vertex| std::array::from_fn::<f64, 3, _>(|axis| f64::from(vertex[axis]) - origin[axis]));
@@ -206,7 +207,7 @@ impl TriangleVertices {
         let w = bx * ay - by * ax;
         let determinant = u + v + w;
         if determinant == 0.0 {
-            return None;
+            return false;
         }
         let (az, bz, cz) = (shear_z * a[Z], shear_z * b[Z], shear_z * c[Z]);
         let t = (u * az + v * bz + w * cz) / determinant;
@@ -216,7 +217,7 @@ impl TriangleVertices {
             determinant,
             f64::EPSILON * 0.5,
         );
-        (t > delta_t).then_some(t as f32).filter(|&t| t > 0.0)
+        t > delta_t && (t as f32) > 0.0
     }
 }
 
