@@ -76,21 +76,6 @@ impl ShearedRay {
     pub fn axes(&self) -> [usize; 3] {
         CYCLIC_SHIFT[usize::from(self.axis_z)]
     }
-
-    /// The shear factors: x and y lose `shear_x` and `shear_y` times z, and z is scaled by
-    /// `shear_z`.
-    #[inline]
-    #[must_use]
-    pub fn shear(&self) -> (f32, f32, f32) {
-        (self.shear_x, self.shear_y, self.shear_z)
-    }
-
-    /// The ray's origin.
-    #[inline]
-    #[must_use]
-    pub fn origin(&self) -> [f32; 3] {
-        self.origin.to_array()
-    }
 }
 
 /// A triangle's three vertices, packed (36 bytes, not 48 as three `Vec3A`): the BVH stores one
