@@ -21,7 +21,7 @@ use crate::scene::SurfaceHit;
 /// there is nothing to test (an empty segment, which nothing blocks).
 #[must_use]
 pub(crate) fn shadow_query(from: &SurfaceHit, light: &LightSample) -> Option<RayQuery> {
-    if light.distant {
+    if light.is_distant() {
         let origin = offset_ray_origin(from.point, from.point_error, from.normal, light.wi);
         Some(RayQuery { origin, direction: light.wi, t_max: f32::INFINITY })
     } else {
@@ -90,7 +90,7 @@ fn answer_group(
     segment_queries(segments, queries);
     for (lane, &sample) in group.iter().enumerate() {
         let Some((from, light)) = sample else { continue };
-        let query = if light.distant { shadow_query(from, light) } else { queries.query(lane) };
+        let query = if light.is_distant() { shadow_query(from, light) } else { queries.query(lane) };
         found(first + lane, query);
     }
 }
@@ -192,9 +192,8 @@ mod tests {
             normal,
             radiance: crate::Rgb::ONE,
             wi: Vec3::Y,
-            distance: 1.0,
+            distance: if distant { f32::INFINITY } else { 1.0 },
             pdf: 1.0,
-            distant,
         }
     }
 

@@ -177,15 +177,17 @@ impl Batch {
 
     /// The closest-hit stage: traces every active path's ray.
     fn find_hits(&mut self, scene: &Scene) {
+        // Written field by field into place: a `RayQuery` built whole and pushed went through the
+        // stack in pieces that the CPU cannot forward to the copy's wider loads, a stall on every
+        // ray (a sampling profile put 41 % of the stage's own time on that one load).
+        let unset = RayQuery { origin: Vec3::ZERO, direction: Vec3::ZERO, t_max: f32::INFINITY };
         self.queries.clear();
-        for &slot in &self.active {
+        self.queries.resize(self.active.len(), unset);
+        for (query, &slot) in self.queries.iter_mut().zip(&self.active) {
             let path = &mut self.paths[slot as usize];
             path.sample.rays += 1;
-            self.queries.push(RayQuery {
-                origin: path.ray_origin,
-                direction: path.ray_direction,
-                t_max: f32::INFINITY,
-            });
+            query.origin = path.ray_origin;
+            query.direction = path.ray_direction;
         }
         scene.intersect_all(&self.queries, &mut self.hits);
     }
