@@ -64,6 +64,17 @@ pub enum Command {
     SetPublishInterval(Duration),
 }
 
+/// What arrives at the worker: the UI's commands, and the news that its own pass has ended, on
+/// one channel, so that the worker sleeps until either comes instead of polling during a pass.
+pub(super) enum Inbox {
+    /// A command from the UI.
+    Command(Command),
+    /// The pass in progress has ended (sent by the thread that ran it).
+    PassEnded,
+    /// The UI has gone: stop, and end the pass in progress at its next row.
+    Shutdown,
+}
+
 /// A scene to open and how to set up its configurations.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SceneRequest {

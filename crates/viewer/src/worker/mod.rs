@@ -26,6 +26,8 @@ use std::thread::JoinHandle;
 use std::time::Duration;
 
 pub use command::{Command, SceneInfo, SceneRequest, WorkerEvent};
+
+use command::Inbox;
 pub use curve::{Curve, CurvePoint};
 pub use snapshot::{HalfSnapshot, Snapshot, SnapshotSlot, WorkerStatus};
 
@@ -41,7 +43,7 @@ pub const HALF_B: usize = 1;
 
 /// The UI's end of the worker: send commands, read the latest snapshot and the events.
 pub struct WorkerHandle {
-    commands: Sender<Command>,
+    inbox: Sender<Inbox>,
     events: Receiver<WorkerEvent>,
     slot: Arc<SnapshotSlot>,
     thread: Option<JoinHandle<()>>,
@@ -56,19 +58,19 @@ impl WorkerHandle {
             .thread_name(|index| format!("pathlab-render-{index}"))
             .start_handler(move |_| lower_priority(nice))
             .build()?;
-        let (commands, command_receiver) = mpsc::channel();
+        let (inbox, inbox_receiver) = mpsc::channel();
         let (event_sender, events) = mpsc::channel();
         let slot = Arc::new(SnapshotSlot::default());
-        let worker = Worker::new(pool, Arc::clone(&slot), event_sender);
+        let worker = Worker::new(pool, Arc::clone(&slot), event_sender, inbox.clone());
         let thread =
-            std::thread::Builder::new().name("pathlab-worker".into()).spawn(move || worker.run(&command_receiver))?;
-        Ok(Self { commands, events, slot, thread: Some(thread) })
+            std::thread::Builder::new().name("pathlab-worker".into()).spawn(move || worker.run(&inbox_receiver))?;
+        Ok(Self { inbox, events, slot, thread: Some(thread) })
     }
 
     /// Sends a command (ignored if the worker has stopped). The worker reads it at once, also
     /// while a pass runs; one that restarts the half being rendered interrupts that pass.
     pub fn send(&self, command: Command) {
-        let _ = self.commands.send(command);
+        let _ = self.inbox.send(Inbox::Command(command));
     }
 
     /// The latest snapshot.
@@ -90,9 +92,9 @@ impl WorkerHandle {
 
 impl Drop for WorkerHandle {
     fn drop(&mut self) {
-        // Closing the channel ends the loop, and the pass in progress at its next row.
-        let (closed, _) = mpsc::channel();
-        drop(std::mem::replace(&mut self.commands, closed));
+        // The worker holds a sender of its own (for the end of its passes), so the channel
+        // stays open: it is told to stop instead.
+        let _ = self.inbox.send(Inbox::Shutdown);
         if let Some(thread) = self.thread.take() {
             let _ = thread.join();
         }

@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender, TryRecvError};
+use std::sync::mpsc::{Receiver, Sender, TryRecvError};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -15,16 +15,12 @@ use pathlab_render::scene_file::{load_scene, LoadedScene};
 use pathlab_render::settings::{RenderSettings, ResolvedSettings, SettingsPatch};
 
 use super::{
-    Command, Curve, CurvePoint, HalfSnapshot, SceneInfo, SceneRequest, Snapshot, SnapshotSlot, WorkerEvent,
+    Command, Curve, CurvePoint, HalfSnapshot, Inbox, SceneInfo, SceneRequest, Snapshot, SnapshotSlot, WorkerEvent,
     WorkerStatus, HALF_A, HALF_B, PUBLISH_INTERVAL,
 };
 use crate::display::{display_images, ColorScale, DisplayOptions, PixelView};
 use crate::image_io::{read_exr, write_image, ImageFormat, Reference};
 use crate::stats::HalfStats;
-
-/// How long the worker waits for a command at a time while a pass runs: the latency a pass's end
-/// gains, against a wake-up of the worker thread per interval.
-const COMMAND_POLL: Duration = Duration::from_micros(500);
 
 struct LoadedBundle {
     loaded: LoadedScene,
@@ -66,10 +62,24 @@ impl Half {
     }
 }
 
+/// Tells the worker's inbox that the pass has ended when dropped.
+struct PassEndedOnDrop<'a>(&'a Sender<Inbox>);
+
+impl Drop for PassEndedOnDrop<'_> {
+    fn drop(&mut self) {
+        let _ = self.0.send(Inbox::PassEnded);
+    }
+}
+
 pub(super) struct Worker {
     pool: rayon::ThreadPool,
     slot: Arc<SnapshotSlot>,
     events: Sender<WorkerEvent>,
+    /// The worker's own way into its inbox, for the thread of a pass to say that it has ended:
+    /// the worker then sleeps during a pass until a command or that news arrives (polling
+    /// instead, every 0.5 ms, woke it some 1 700 times a second, cost 6 % of a core and preempted
+    /// the render threads as often).
+    inbox: Sender<Inbox>,
     repaint: Option<egui::Context>,
     scene: Option<LoadedBundle>,
     generations: u64,
@@ -99,11 +109,17 @@ pub(super) struct Worker {
 }
 
 impl Worker {
-    pub(super) fn new(pool: rayon::ThreadPool, slot: Arc<SnapshotSlot>, events: Sender<WorkerEvent>) -> Self {
+    pub(super) fn new(
+        pool: rayon::ThreadPool,
+        slot: Arc<SnapshotSlot>,
+        events: Sender<WorkerEvent>,
+        inbox: Sender<Inbox>,
+    ) -> Self {
         Self {
             pool,
             slot,
             events,
+            inbox,
             repaint: None,
             scene: None,
             generations: 0,
@@ -128,29 +144,31 @@ impl Worker {
         }
     }
 
-    pub(super) fn run(mut self, commands: &Receiver<Command>) {
+    pub(super) fn run(mut self, inbox: &Receiver<Inbox>) {
         loop {
             loop {
-                match commands.try_recv() {
-                    Ok(command) => self.handle(command),
+                match inbox.try_recv() {
+                    Ok(Inbox::Command(command)) => self.handle(command),
+                    Ok(Inbox::PassEnded) => {}
                     Err(TryRecvError::Empty) => break,
-                    Err(TryRecvError::Disconnected) => return,
+                    Ok(Inbox::Shutdown) | Err(TryRecvError::Disconnected) => return,
                 }
             }
             if !self.should_render() {
                 if self.dirty {
                     self.publish();
                 }
-                match commands.recv() {
-                    Ok(command) => self.handle(command),
-                    Err(_) => return,
+                match inbox.recv() {
+                    Ok(Inbox::Command(command)) => self.handle(command),
+                    Ok(Inbox::PassEnded) => {}
+                    Ok(Inbox::Shutdown) | Err(_) => return,
                 }
                 continue;
             }
             if self.publish_now {
                 self.publish();
             }
-            let Some(arrived) = self.render_pass(commands) else { return };
+            let Some(arrived) = self.render_pass(inbox) else { return };
             for command in arrived {
                 self.handle(command);
             }
@@ -474,7 +492,7 @@ impl Worker {
     /// meanwhile; returns them, to be handled in order (`None` when the UI has gone). A command
     /// that restarts the half being rendered interrupts the pass at its next row, and the film
     /// goes back to where it was before the pass.
-    fn render_pass(&mut self, commands: &Receiver<Command>) -> Option<Vec<Command>> {
+    fn render_pass(&mut self, inbox: &Receiver<Inbox>) -> Option<Vec<Command>> {
         let mut arrived = Vec::new();
         let Some(bundle) = &self.scene else { return Some(arrived) };
         let Some(index) = (0..self.halves.len()).min_by_key(|&index| self.halves[index].film.samples_per_pixel())
@@ -496,17 +514,22 @@ impl Worker {
         };
         let samples = pass_samples(self.halves[index].pass_samples, round, film.samples_per_pixel(), self.target_spp);
         let pass = std::thread::scope(|scope| {
-            let pass = scope.spawn(|| self.pool.install(|| job.render_pass_cancellable(&mut film, samples, &cancel)));
-            while !pass.is_finished() {
-                match commands.recv_timeout(COMMAND_POLL) {
-                    Ok(command) => {
+            let pass = scope.spawn(|| {
+                // Also if the pass panics, so that the loop below still ends and the panic is
+                // passed on at the join.
+                let _ended = PassEndedOnDrop(&self.inbox);
+                self.pool.install(|| job.render_pass_cancellable(&mut film, samples, &cancel))
+            });
+            loop {
+                match inbox.recv() {
+                    Ok(Inbox::Command(command)) => {
                         if self.would_restart(&command, index) {
                             cancel.store(true, Ordering::Relaxed);
                         }
                         arrived.push(command);
                     }
-                    Err(RecvTimeoutError::Timeout) => {}
-                    Err(RecvTimeoutError::Disconnected) => {
+                    Ok(Inbox::PassEnded) => break,
+                    Ok(Inbox::Shutdown) | Err(_) => {
                         cancel.store(true, Ordering::Relaxed);
                         closed = true;
                         break;
