@@ -26,11 +26,10 @@ use std::thread::JoinHandle;
 use std::time::Duration;
 
 pub use command::{Command, SceneInfo, SceneRequest, WorkerEvent};
-
-use command::Inbox;
 pub use curve::{Curve, CurvePoint};
 pub use snapshot::{HalfSnapshot, Snapshot, SnapshotSlot, WorkerStatus};
 
+use command::Inbox;
 use render_loop::Worker;
 
 /// How often at most a snapshot is published while rendering, unless set otherwise.
