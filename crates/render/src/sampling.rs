@@ -3,7 +3,7 @@
 //!
 //! Local directions use the shading frame's convention: +z is the normal or the lobe axis.
 
-use std::f32::consts::{FRAC_1_PI, FRAC_PI_2, FRAC_PI_4, PI};
+use std::f32::consts::{FRAC_1_PI, FRAC_PI_4, PI};
 
 use glam::{Vec2, Vec3};
 
@@ -11,19 +11,37 @@ use glam::{Vec2, Vec3};
 pub const INV_TWO_PI: f32 = 0.5 * FRAC_1_PI;
 
 /// Shirley and Chiu's concentric map of the square onto the unit disk, area-preserving.
+///
+/// Each point's angle is pi/4 times the ratio of its smaller coordinate to its larger, turned by
+/// a quarter where y is the larger: its sine and cosine then come from
+/// [`sin_cos_in_octant`] on [-pi/4, pi/4], swapped for the turn, instead of a call to the
+/// library's `sincosf` and its reduction of arbitrary angles.
 #[must_use]
 pub fn sample_concentric_disk(u: Vec2) -> Vec2 {
     let offset = 2.0 * u - Vec2::ONE;
     if offset == Vec2::ZERO {
         return Vec2::ZERO;
     }
-    let (radius, theta) = if offset.x.abs() > offset.y.abs() {
-        (offset.x, FRAC_PI_4 * (offset.y / offset.x))
+    let x_larger = offset.x.abs() > offset.y.abs();
+    let (larger, smaller) = if x_larger { (offset.x, offset.y) } else { (offset.y, offset.x) };
+    let (sin, cos) = sin_cos_in_octant(FRAC_PI_4 * (smaller / larger));
+    // Where y is the larger the angle is pi/2 - theta: its cosine is sin theta.
+    if x_larger {
+        Vec2::new(larger * cos, larger * sin)
     } else {
-        (offset.y, FRAC_PI_2 - FRAC_PI_4 * (offset.x / offset.y))
-    };
-    let (sin, cos) = theta.sin_cos();
-    Vec2::new(radius * cos, radius * sin)
+        Vec2::new(larger * sin, larger * cos)
+    }
+}
+
+/// sin and cos of an angle in [-pi/4, pi/4], within 2^-23 of the library's: Cephes's minimax
+/// polynomials for that range (`sinf.c`, `cosf.c`), with no reduction of the argument.
+#[inline]
+fn sin_cos_in_octant(angle: f32) -> (f32, f32) {
+    let square = angle * angle;
+    let sin = ((-1.951_529_6e-4 * square + 8.332_161e-3) * square - 1.666_665_5e-1) * square * angle + angle;
+    let cos =
+        ((2.443_315_7e-5 * square - 1.388_731_6e-3) * square + 4.166_664_6e-2) * square * square - 0.5 * square + 1.0;
+    (sin, cos)
 }
 
 /// A direction on the +z hemisphere with density cos(theta) / pi (Malley's method): uniform in
@@ -127,6 +145,24 @@ pub fn solid_angle_from_area_pdf(pdf_area: f32, distance_squared: f32, cos_at_po
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The polynomials against the library's `sin_cos` over the whole octant, in units of 2^-24
+    /// (one ulp of the cosine, which is at least 0.707 there): every 2^16th part of it and both
+    /// ends.
+    #[test]
+    fn octant_sine_and_cosine_are_the_librarys_within_two_ulp() {
+        let steps = 1 << 16;
+        let mut worst = 0.0f32;
+        for step in 0..=steps {
+            let angle = FRAC_PI_4 * (2.0 * step as f32 / steps as f32 - 1.0);
+            let (sin, cos) = sin_cos_in_octant(angle);
+            let (library_sin, library_cos) = angle.sin_cos();
+            let unit = f32::EPSILON * 0.5;
+            worst = worst.max((sin - library_sin).abs() / unit).max((cos - library_cos).abs() / unit);
+        }
+        assert!(worst <= 2.0, "{worst} units of 2^-24");
+        println!("worst {worst} units of 2^-24");
+    }
 
     #[test]
     fn warps_stay_on_their_domains() {
