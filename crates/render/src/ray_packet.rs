@@ -2,20 +2,25 @@
 //! as Embree's packet kernels test sixteen rays at once.
 //!
 //! One ray's traversal of a small tree spends most of its time choosing where to go next; a
-//! packet's lanes instead run the watertight test's cheap part (edge functions, their signs, the
-//! determinant and the distance) for sixteen rays at once against each triangle in turn. Only the
-//! lanes that pass that filter run the full scalar test, [`TriangleVertices::intersect`], so every
-//! hit is the scalar test's own:
-//! - The filter computes the scalar test's operations in the scalar test's order, so its edge
-//!   functions and distance are bit for bit the scalar ones. It passes a lane whenever the scalar
-//!   test could accept: when an edge function is exactly zero (redone in f64 by the scalar test),
-//!   or when the signs agree, the determinant is non-zero and the distance lies in range.
+//! packet's lanes instead run the watertight test (edge functions, their signs, the determinant
+//! and the distance) for sixteen rays at once against each triangle in turn, and every hit is
+//! the one the scalar test, [`TriangleVertices::intersect`], would report:
+//! - The lanes compute the scalar test's operations in the scalar test's order, so their edge
+//!   functions and distance are bit for bit the scalar ones.
+//! - Most lanes the lanes decide alone: where no edge function is zero and the distance is clear
+//!   of the scalar test's rounding bound near zero, the scalar test accepts exactly when the
+//!   signs agree, the determinant is non-zero and the distance lies in range. Such a lane keeps
+//!   its hit by selects, with no branch. The others (an edge function of exactly zero, which the
+//!   scalar test redoes in f64, or a distance that f64 must tell from zero) run the scalar test.
+//!   So the scalar test, which costs more than the lanes' whole filter and sits behind a
+//!   branch taken at random, runs only for the rare lanes the filter cannot decide.
 //! - A ray's triangles are visited in slot order (the tree's leaf order) with a shrinking bound.
 //!   The scalar test accepts a hit exactly when its reported distance is below the bound (it
 //!   reports the f32 distance even where f64 proves the hit in front), so the closest hit is
 //!   the one of least distance and, of two at exactly that distance, the lower slot: the tree's
-//!   rule, whatever order either meets them in. Where no edge function is zero that distance is
-//!   the filter's, bit for bit, so the filter drops no triangle the scalar test would keep.
+//!   rule, whatever order either meets them in.
+//! - The hit's barycentrics are the scalar test's: its edge functions times the inverse of
+//!   their sum, computed once for the closest.
 //! - Occlusion needs any hit at all, which no order changes.
 //!
 //! The lanes are plain loops over arrays, which the compiler turns into vector code for the
@@ -110,53 +115,128 @@ impl Lanes {
         ShearedRay::from_parts(query.origin, self.axis_z[lane], shear)
     }
 
-    /// The lanes (bit `lane`) where the scalar test of `triangle` could accept a distance in
-    /// (0, `t_max[lane]`), and each lane's distance in f32: the test's own operations, in its
-    /// order.
+    /// Lane `lane`'s sheared vertices (x, y and the scaled z of each) and its edge functions
+    /// u, v, w for `triangle`: the scalar test's own operations, in its order, so bit for bit
+    /// its values.
     #[inline(always)]
-    fn may_hit(&self, triangle: &TriangleVertices, t_max: &[f32; PACKET_LANES]) -> (u32, [f32; PACKET_LANES]) {
-        let [a, b, c] = triangle.0;
-        let mut may_hit = [false; PACKET_LANES];
-        let mut distance = [0.0; PACKET_LANES];
+    fn edge_functions(&self, lane: usize, triangle: &TriangleVertices) -> ([[f32; 3]; 3], [f32; 3]) {
+        let along = |vertex: glam::Vec3| along_axes(self.axis_z[lane])(vertex.to_array());
+        let relative = |vertex: glam::Vec3| {
+            let [x, y, z] = along(vertex);
+            [x - self.origin[0][lane], y - self.origin[1][lane], z - self.origin[2][lane]]
+        };
+        let (shear_x, shear_y, shear_z) = (self.shear[0][lane], self.shear[1][lane], self.shear[2][lane]);
+        let sheared = |vertex: glam::Vec3| {
+            let [x, y, z] = relative(vertex);
+            [x - shear_x * z, y - shear_y * z, shear_z * z]
+        };
+        let [a, b, c] = triangle.0.map(sheared);
+        let u = c[0] * b[1] - c[1] * b[0];
+        let v = a[0] * c[1] - a[1] * c[0];
+        let w = b[0] * a[1] - b[1] * a[0];
+        ([a, b, c], [u, v, w])
+    }
+
+    /// What the filter knows of `triangle` in every lane, for distances below `bound` (the
+    /// scalar test's `t_max` is `limit`, the next float above it where ties are sought).
+    ///
+    /// A lane is decided when no edge function is zero (the scalar test would redo them in
+    /// f64) and its distance is clear of the scalar test's rounding bound on t, where f64
+    /// decides. Its u, v, w and t are then the scalar test's, bit for bit, and the scalar test
+    /// would accept exactly where the filter does. The bound used here is coarser than the
+    /// scalar test's and never below it: with M the largest sheared coordinate, the edge
+    /// functions are at most 2 M^2, and the terms of pbrt's bound (4th ed., section 6.8.7) sum to
+    /// at most 168 eps M^3 / |determinant|; the filter takes 256 eps, which also covers its own
+    /// rounding. For M below 2^-30 the cube could lose that margin to underflow, so such lanes
+    /// are left to the scalar test.
+    #[inline(always)]
+    fn test(
+        &self,
+        triangle: &TriangleVertices,
+        bound: &[f32; PACKET_LANES],
+        limit: &[f32; PACKET_LANES],
+    ) -> TriangleVerdict {
+        const BOUND_FACTOR: f32 = 256.0 * (f32::EPSILON * 0.5);
+        const SMALLEST_SCALE: f32 = 1.0 / (1u64 << 30) as f32;
+        let mut verdict = TriangleVerdict {
+            accepted: [false; PACKET_LANES],
+            undecided: [false; PACKET_LANES],
+            edge_functions: [[0.0; PACKET_LANES]; 3],
+            determinant: [0.0; PACKET_LANES],
+            distance: [0.0; PACKET_LANES],
+        };
         for lane in 0..PACKET_LANES {
-            let along = |vertex: glam::Vec3| along_axes(self.axis_z[lane])(vertex.to_array());
-            let relative = |vertex: glam::Vec3| {
-                let [x, y, z] = along(vertex);
-                [x - self.origin[0][lane], y - self.origin[1][lane], z - self.origin[2][lane]]
-            };
-            let (a, b, c) = (relative(a), relative(b), relative(c));
-            let (shear_x, shear_y, shear_z) = (self.shear[0][lane], self.shear[1][lane], self.shear[2][lane]);
-            let (ax, ay) = (a[0] - shear_x * a[2], a[1] - shear_y * a[2]);
-            let (bx, by) = (b[0] - shear_x * b[2], b[1] - shear_y * b[2]);
-            let (cx, cy) = (c[0] - shear_x * c[2], c[1] - shear_y * c[2]);
-            let u = cx * by - cy * bx;
-            let v = ax * cy - ay * cx;
-            let w = bx * ay - by * ax;
+            let ([a, b, c], [u, v, w]) = self.edge_functions(lane, triangle);
             let any_zero = (u == 0.0) | (v == 0.0) | (w == 0.0);
             let outside = (smaller(smaller(u, v), w) < 0.0) & (larger(larger(u, v), w) > 0.0);
             let determinant = u + v + w;
-            let scaled_t = u * (shear_z * a[2]) + v * (shear_z * b[2]) + w * (shear_z * c[2]);
+            let scaled_t = u * a[2] + v * b[2] + w * c[2];
             let t = scaled_t / determinant;
-            let in_range = (t > 0.0) & (t < t_max[lane]);
-            may_hit[lane] = any_zero | (!outside & (determinant != 0.0) & in_range);
-            distance[lane] = t;
+            let hits = !outside & (determinant != 0.0) & (t > 0.0);
+            let scale =
+                [a, b, c].iter().flatten().fold(0.0, |largest: f32, coordinate| larger(largest, coordinate.abs()));
+            let clear_of_zero =
+                (scale >= SMALLEST_SCALE) & (t * determinant.abs() > BOUND_FACTOR * scale * scale * scale);
+            let decided = !any_zero & clear_of_zero;
+            verdict.accepted[lane] = decided & hits & (t < bound[lane]);
+            verdict.undecided[lane] = any_zero | (!decided & hits & (t < limit[lane]));
+            for (functions, value) in verdict.edge_functions.iter_mut().zip([u, v, w]) {
+                functions[lane] = value;
+            }
+            verdict.determinant[lane] = determinant;
+            verdict.distance[lane] = t;
         }
-        // The lane mask from the lanes' bytes: LLVM builds it from the compares' own mask with
-        // some thirty instructions, or tests the lanes one by one; as two 64-bit words it is one
-        // test, and a multiplication gathers each word's eight low bits into its top byte.
-        let bytes = may_hit.map(u8::from);
-        let [low, high] = [0, 8].map(|start| {
-            let mut word = [0; 8];
-            word.copy_from_slice(&bytes[start..start + 8]);
-            u64::from_le_bytes(word)
-        });
-        if low | high == 0 {
-            return (0, distance);
-        }
-        let gather = |word: u64| (word.wrapping_mul(0x0102_0408_1020_4080) >> 56) as u32;
-        let lanes = gather(low) | gather(high) << 8;
-        (lanes, distance)
+        verdict
     }
+
+    /// Each lane's distance to `triangle` in f32, as the scalar test divides it.
+    #[cfg(test)]
+    fn distances(&self, triangle: &TriangleVertices) -> [f32; PACKET_LANES] {
+        std::array::from_fn(|lane| {
+            let ([a, b, c], [u, v, w]) = self.edge_functions(lane, triangle);
+            (u * a[2] + v * b[2] + w * c[2]) / (u + v + w)
+        })
+    }
+}
+
+/// The filter's answer for one triangle, lane by lane ([`Lanes::test`]).
+struct TriangleVerdict {
+    /// Lanes where the scalar test would accept a distance below the bound, and that
+    /// distance is the scalar test's.
+    accepted: [bool; PACKET_LANES],
+    /// Lanes where only the scalar test can tell whether it accepts.
+    undecided: [bool; PACKET_LANES],
+    /// The edge functions u, v, w of each lane.
+    edge_functions: [[f32; PACKET_LANES]; 3],
+    /// Their sum in each lane.
+    determinant: [f32; PACKET_LANES],
+    /// Each lane's distance, the scaled one over the determinant.
+    distance: [f32; PACKET_LANES],
+}
+
+/// The bits of the lanes set in `lanes`. LLVM builds the mask from the compares' own mask with
+/// some thirty instructions, or tests the lanes one by one; as two 64-bit words it is one
+/// test, and a multiplication gathers each word's eight low bits into its top byte.
+#[inline(always)]
+fn lane_bits(lanes: &[bool; PACKET_LANES]) -> u32 {
+    let bytes = lanes.map(u8::from);
+    let [low, high] = [0, 8].map(|start| {
+        let mut word = [0; 8];
+        word.copy_from_slice(&bytes[start..start + 8]);
+        u64::from_le_bytes(word)
+    });
+    if low | high == 0 {
+        return 0;
+    }
+    let gather = |word: u64| (word.wrapping_mul(0x0102_0408_1020_4080) >> 56) as u32;
+    gather(low) | gather(high) << 8
+}
+
+/// The next float above a positive finite `value`: [`f32::next_up`] without its checks for
+/// the cases that cannot occur here, so that it stays one integer addition in the lanes.
+#[inline(always)]
+fn next_up_positive(value: f32) -> f32 {
+    f32::from_bits(value.to_bits() + 1)
 }
 
 /// The components of a vector along a ray's axes x, y and z for dominant axis `axis_z`
@@ -183,29 +263,56 @@ pub(crate) fn closest_hits(triangles: &[TriangleVertices], queries: &[RayQuery],
     let lanes = Lanes::new(queries);
     // Unused lanes copy a ray, and an edge function of exactly zero passes the filter anyway.
     let used = (1u32 << count) - 1;
-    // Each lane's bound: its closest distance so far, or its t_max. The filter and the scalar
-    // test are asked for distances up to and including it, so that a tie is seen.
+    // Each lane's bound: its closest distance so far, or its t_max. The scalar test is asked
+    // for distances up to and including it (`limit`), so that a tie is seen.
     let mut bound = [0.0f32; PACKET_LANES];
     let mut limit = [-1.0f32; PACKET_LANES];
     for (lane, query) in queries.iter().enumerate() {
         bound[lane] = query.t_max;
         limit[lane] = bound[lane].next_up();
-        hits[lane] = None;
     }
+    // Each lane's closest hit so far: its slot, and edge functions and determinant whose
+    // quotients are its barycentrics (a hit of the scalar test keeps its barycentrics over 1).
+    let mut closest_slot = [u32::MAX; PACKET_LANES];
+    let mut closest_edge_functions = [[0.0f32; PACKET_LANES]; 3];
+    let mut closest_determinant = [1.0f32; PACKET_LANES];
     for (slot, triangle) in triangles.iter().enumerate() {
-        let (mut may_hit, _) = lanes.may_hit(triangle, &limit);
-        may_hit &= used;
-        while may_hit != 0 {
-            let lane = may_hit.trailing_zeros() as usize;
-            may_hit &= may_hit - 1;
+        let verdict = lanes.test(triangle, &bound, &limit);
+        for lane in 0..PACKET_LANES {
+            if verdict.accepted[lane] {
+                bound[lane] = verdict.distance[lane];
+                limit[lane] = next_up_positive(bound[lane]);
+                closest_slot[lane] = slot as u32;
+                for (closest, functions) in closest_edge_functions.iter_mut().zip(&verdict.edge_functions) {
+                    closest[lane] = functions[lane];
+                }
+                closest_determinant[lane] = verdict.determinant[lane];
+            }
+        }
+        let mut undecided = lane_bits(&verdict.undecided) & used;
+        while undecided != 0 {
+            let lane = undecided.trailing_zeros() as usize;
+            undecided &= undecided - 1;
             let Some(hit) = triangle.intersect(&lanes.sheared_ray(lane, &queries[lane]), limit[lane]) else { continue };
             // As close as the closest so far: the lower slot, met first here, keeps it.
             if hit.t < bound[lane] {
-                hits[lane] = Some((slot, hit));
                 bound[lane] = hit.t;
                 limit[lane] = hit.t.next_up();
+                closest_slot[lane] = slot as u32;
+                for (closest, barycentric) in closest_edge_functions.iter_mut().zip(hit.barycentric.to_array()) {
+                    closest[lane] = barycentric;
+                }
+                closest_determinant[lane] = 1.0;
             }
         }
+    }
+    for (lane, hit) in hits.iter_mut().enumerate() {
+        *hit = (closest_slot[lane] != u32::MAX).then(|| {
+            // The scalar test's record: the barycentrics times the determinant's inverse.
+            let inverse = 1.0 / closest_determinant[lane];
+            let [u, v, w] = closest_edge_functions.map(|functions| functions[lane] * inverse);
+            (closest_slot[lane] as usize, TriangleHit { t: bound[lane], barycentric: glam::Vec3::new(u, v, w) })
+        });
     }
 }
 
@@ -226,24 +333,29 @@ pub(crate) fn occluded(triangles: &[TriangleVertices], queries: &[RayQuery], occ
     for (lane, query) in queries.iter().enumerate() {
         limit[lane] = query.t_max;
     }
-    occluded.fill(false);
-    let mut open = count;
+    let mut blocked = [false; PACKET_LANES];
     for triangle in triangles {
-        let (mut may_hit, _) = lanes.may_hit(triangle, &limit);
-        may_hit &= used;
-        while may_hit != 0 {
-            let lane = may_hit.trailing_zeros() as usize;
-            may_hit &= may_hit - 1;
-            if triangle.intersect(&lanes.sheared_ray(lane, &queries[lane]), limit[lane]).is_some() {
-                occluded[lane] = true;
+        let verdict = lanes.test(triangle, &limit, &limit);
+        for lane in 0..PACKET_LANES {
+            if verdict.accepted[lane] {
+                blocked[lane] = true;
                 limit[lane] = -1.0;
-                open -= 1;
             }
         }
-        if open == 0 {
-            return;
+        let mut undecided = lane_bits(&verdict.undecided) & used;
+        while undecided != 0 {
+            let lane = undecided.trailing_zeros() as usize;
+            undecided &= undecided - 1;
+            if triangle.intersect(&lanes.sheared_ray(lane, &queries[lane]), limit[lane]).is_some() {
+                blocked[lane] = true;
+                limit[lane] = -1.0;
+            }
+        }
+        if lane_bits(&blocked) & used == used {
+            break;
         }
     }
+    occluded.copy_from_slice(&blocked[..count]);
 }
 
 #[cfg(test)]
@@ -345,7 +457,7 @@ mod tests {
                     // A hit whose distance is not the filter's (an edge function redone in f64).
                     let single = Lanes::new(std::slice::from_ref(query));
                     redone += usize::from(bvh.ordered_triangles().iter().any(|triangle| {
-                        let (_, distance) = single.may_hit(triangle, &[f32::INFINITY; PACKET_LANES]);
+                        let distance = single.distances(triangle);
                         triangle.intersect(&sheared, query.t_max).is_some_and(|hit| hit.t != distance[0])
                     }));
                     occluded_count += usize::from(expected_occluded);
@@ -384,8 +496,7 @@ mod tests {
                 continue;
             }
             // The filter's distance is the scalar test's f32 one.
-            let (_, distance) = Lanes::new(std::slice::from_ref(&query))
-                .may_hit(&TriangleVertices(floor), &[f32::INFINITY; PACKET_LANES]);
+            let distance = Lanes::new(std::slice::from_ref(&query)).distances(&TriangleVertices(floor));
             let f32_distance = distance[0];
             let Some(f64_distance) = distance_in_f64(&floor, origin, direction) else { continue };
             if !(f64_distance < f32_distance) {
