@@ -156,8 +156,6 @@ impl Lanes {
         bound: &[f32; PACKET_LANES],
         limit: &[f32; PACKET_LANES],
     ) -> TriangleVerdict {
-        const BOUND_FACTOR: f32 = 256.0 * (f32::EPSILON * 0.5);
-        const SMALLEST_SCALE: f32 = 1.0 / (1u64 << 30) as f32;
         let mut verdict = TriangleVerdict {
             accepted: [false; PACKET_LANES],
             undecided: [false; PACKET_LANES],
@@ -166,27 +164,52 @@ impl Lanes {
             distance: [0.0; PACKET_LANES],
         };
         for lane in 0..PACKET_LANES {
-            let ([a, b, c], [u, v, w]) = self.edge_functions(lane, triangle);
-            let any_zero = (u == 0.0) | (v == 0.0) | (w == 0.0);
-            let outside = (smaller(smaller(u, v), w) < 0.0) & (larger(larger(u, v), w) > 0.0);
-            let determinant = u + v + w;
-            let scaled_t = u * a[2] + v * b[2] + w * c[2];
-            let t = scaled_t / determinant;
-            let hits = !outside & (determinant != 0.0) & (t > 0.0);
-            let scale =
-                [a, b, c].iter().flatten().fold(0.0, |largest: f32, coordinate| larger(largest, coordinate.abs()));
-            let clear_of_zero =
-                (scale >= SMALLEST_SCALE) & (t * determinant.abs() > BOUND_FACTOR * scale * scale * scale);
-            let decided = !any_zero & clear_of_zero;
-            verdict.accepted[lane] = decided & hits & (t < bound[lane]);
-            verdict.undecided[lane] = any_zero | (!decided & hits & (t < limit[lane]));
-            for (functions, value) in verdict.edge_functions.iter_mut().zip([u, v, w]) {
+            let test = self.lane_test(lane, triangle);
+            let decided = !test.any_zero & test.clear_of_zero;
+            verdict.accepted[lane] = decided & test.hits & (test.distance < bound[lane]);
+            verdict.undecided[lane] = test.any_zero | (!decided & test.hits & (test.distance < limit[lane]));
+            for (functions, value) in verdict.edge_functions.iter_mut().zip(test.edge_functions) {
                 functions[lane] = value;
             }
-            verdict.determinant[lane] = determinant;
-            verdict.distance[lane] = t;
+            verdict.determinant[lane] = test.determinant;
+            verdict.distance[lane] = test.distance;
         }
         verdict
+    }
+
+    /// The lanes (bits) where the scalar test could accept a distance below `limit`: the part
+    /// of [`Self::test`] that needs no bound on the rounding, cheaper for queries that mostly
+    /// meet nothing (occlusion), where the rest is asked only when some lane passes.
+    #[inline(always)]
+    fn may_hit(&self, triangle: &TriangleVertices, limit: &[f32; PACKET_LANES]) -> u32 {
+        // A plain loop: `array::from_fn` is not inlined, and stays compiled for the baseline.
+        let mut may_hit = [false; PACKET_LANES];
+        for (lane, passes) in may_hit.iter_mut().enumerate() {
+            let test = self.lane_test(lane, triangle);
+            *passes = test.any_zero | (test.hits & (test.distance < limit[lane]));
+        }
+        lane_bits(&may_hit)
+    }
+
+    /// One lane's part of [`Self::test`]; what a caller does not use, the compiler leaves out.
+    #[inline(always)]
+    fn lane_test(&self, lane: usize, triangle: &TriangleVertices) -> LaneTest {
+        const BOUND_FACTOR: f32 = 256.0 * (f32::EPSILON * 0.5);
+        const SMALLEST_SCALE: f32 = 1.0 / (1u64 << 30) as f32;
+        let ([a, b, c], [u, v, w]) = self.edge_functions(lane, triangle);
+        let outside = (smaller(smaller(u, v), w) < 0.0) & (larger(larger(u, v), w) > 0.0);
+        let determinant = u + v + w;
+        let distance = (u * a[2] + v * b[2] + w * c[2]) / determinant;
+        let scale = [a, b, c].iter().flatten().fold(0.0, |largest: f32, coordinate| larger(largest, coordinate.abs()));
+        LaneTest {
+            any_zero: (u == 0.0) | (v == 0.0) | (w == 0.0),
+            hits: !outside & (determinant != 0.0) & (distance > 0.0),
+            clear_of_zero: (scale >= SMALLEST_SCALE)
+                & (distance * determinant.abs() > BOUND_FACTOR * scale * scale * scale),
+            edge_functions: [u, v, w],
+            determinant,
+            distance,
+        }
     }
 
     /// Each lane's distance to `triangle` in f32, as the scalar test divides it.
@@ -197,6 +220,22 @@ impl Lanes {
             (u * a[2] + v * b[2] + w * c[2]) / (u + v + w)
         })
     }
+}
+
+/// One lane's watertight test of one triangle, in f32 ([`Lanes::lane_test`]).
+struct LaneTest {
+    /// Some edge function is exactly zero: the scalar test redoes them in f64.
+    any_zero: bool,
+    /// The signs agree, the determinant is non-zero and the distance positive.
+    hits: bool,
+    /// The distance is clear of the scalar test's bound on its rounding ([`Lanes::test`]).
+    clear_of_zero: bool,
+    /// u, v and w.
+    edge_functions: [f32; 3],
+    /// Their sum.
+    determinant: f32,
+    /// The scaled distance over the determinant.
+    distance: f32,
 }
 
 /// The filter's answer for one triangle, lane by lane ([`Lanes::test`]).
@@ -335,6 +374,9 @@ pub(crate) fn occluded(triangles: &[TriangleVertices], queries: &[RayQuery], occ
     }
     let mut blocked = [false; PACKET_LANES];
     for triangle in triangles {
+        if lanes.may_hit(triangle, &limit) & used == 0 {
+            continue;
+        }
         let verdict = lanes.test(triangle, &limit, &limit);
         for lane in 0..PACKET_LANES {
             if verdict.accepted[lane] {
