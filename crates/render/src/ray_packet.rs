@@ -55,8 +55,9 @@ pub(crate) fn packets_pay() -> bool {
 
 /// Scenes of at most this many triangles are tested by packets rather than by the tree. A
 /// packet's cost grows with the triangles and the tree's with their logarithm: on a Zen 5 with
-/// AVX-512, packets rendered a 120-triangle mesh 3 to 7 % faster than the tree, and a
-/// 984-triangle one three times slower (`docs/performance.md`).
+/// AVX-512, packets rendered the 36-triangle Cornell box 1.41 times as fast as the tree, a
+/// 120-triangle mesh 1.03 times, and a 204-triangle one 0.61 to 0.74 times
+/// (`docs/performance.md`).
 pub(crate) const PACKET_SCENE_TRIANGLES: usize = 128;
 
 /// What a packet's closest-hit query found for one ray: the slot of the closest triangle and
