@@ -380,10 +380,12 @@ pub(crate) fn occluded(triangles: &[TriangleVertices], queries: &[RayQuery], occ
         }
         let verdict = lanes.test(triangle, &limit, &limit);
         for lane in 0..PACKET_LANES {
-            if verdict.accepted[lane] {
-                blocked[lane] = true;
-                limit[lane] = -1.0;
-            }
+            // The limit is written whole, as a minimum (a limit is at least -1), not by an `if`,
+            // of which LLVM makes a masked store: the next triangle's filter loads the limit,
+            // and a load waits for a masked store to reach the cache rather than take its value
+            // (`docs/performance.md`: 1.6 times as fast on rays that are mostly blocked).
+            blocked[lane] |= verdict.accepted[lane];
+            limit[lane] = smaller(limit[lane], if verdict.accepted[lane] { -1.0 } else { f32::INFINITY });
         }
         let mut undecided = lane_bits(&verdict.undecided) & used;
         while undecided != 0 {
