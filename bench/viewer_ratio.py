@@ -1,0 +1,102 @@
+#!/usr/bin/env python3
+"""The viewer's accumulation speed against `pathlab render`'s on the same settings.
+
+The viewer renders with the same renderer and settings as `pathlab render`, beside a window that
+it redraws; its goal is at least 0.9 of the command line's samples per second. On a shared
+virtual machine the speed drifts by more than that between runs, so this script alternates the
+two (C V C, one round) and takes each viewer run over the mean of its two neighbours, then the
+median and the range of those ratios over the rounds.
+
+Each command-line run is `PATHLAB render SCENE --spp N --out TEMP.exr`, its figure the
+`M samples/s` it prints. Each viewer run is `VIEWER SCENE --spp N --log-fps`, its figure the
+wall-time rate of the line it prints when the target is reached ("reached N spp: ..."); the
+script then closes the window. The viewer needs a display: under Xvfb, `Xvfb :99 &` and
+`DISPLAY=:99`. Its saved settings are kept out of the way (a fresh XDG_DATA_HOME per run).
+
+Usage:
+  python3 bench/viewer_ratio.py --viewer target/release/pathlab-viewer \
+      --pathlab target/release/pathlab [--rounds 4] [--spp 256] [--scene S] [--timeout 120]
+"""
+import argparse
+import os
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+
+def cli_rate(pathlab, scene, spp, folder):
+    """One `pathlab render` run's M samples per second."""
+    command = [pathlab, "render", scene, "--spp", str(spp), "--out", os.path.join(folder, "render.exr")]
+    finished = subprocess.run(command, capture_output=True, text=True)
+    if finished.returncode != 0:
+        raise SystemExit(f"{' '.join(command)} failed:\n{finished.stderr.strip()}")
+    found = re.search(r"([0-9.]+) M samples/s", finished.stdout + finished.stderr)
+    if not found:
+        raise SystemExit(f"no 'M samples/s' in the output of {' '.join(command)}")
+    return float(found.group(1))
+
+
+def viewer_rate(viewer, scene, spp, timeout):
+    """One viewer run's M samples per second of wall time, up to its target."""
+    command = [viewer, scene, "--spp", str(spp), "--log-fps"]
+    with tempfile.TemporaryDirectory() as data, tempfile.TemporaryDirectory() as runtime:
+        os.chmod(runtime, 0o700)
+        env = dict(os.environ, XDG_DATA_HOME=data, XDG_RUNTIME_DIR=runtime)
+        process = subprocess.Popen(command, stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True, env=env)
+        deadline = time.monotonic() + timeout
+        rate, lines = None, []
+        try:
+            for line in process.stderr:
+                lines.append(line.rstrip())
+                found = re.search(r"reached \d+ spp: .* \(([0-9.]+) M samples/s\), ", line)
+                if found:
+                    rate = float(found.group(1))
+                    break
+                if time.monotonic() > deadline:
+                    break
+        finally:
+            process.terminate()
+            try:
+                process.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait()
+    if rate is None:
+        tail = "\n".join(lines[-10:])
+        raise SystemExit(f"{' '.join(command)} did not report reaching {spp} spp within {timeout} s "
+                         f"(exit {process.returncode}); its last lines:\n{tail}")
+    return rate
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--viewer", required=True, help="the pathlab-viewer binary")
+    parser.add_argument("--pathlab", required=True, help="the pathlab binary")
+    parser.add_argument("--rounds", type=int, default=4)
+    parser.add_argument("--spp", type=int, default=256, help="samples per pixel of every run")
+    parser.add_argument("--scene", default="assets/scenes/cornell-box.toml")
+    parser.add_argument("--timeout", type=float, default=120.0, help="seconds a viewer run may take")
+    args = parser.parse_args()
+    if args.rounds < 1 or args.spp < 1:
+        parser.error("--rounds and --spp must be at least 1")
+    if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
+        raise SystemExit("the viewer needs a display: start `Xvfb :99 &` and set DISPLAY=:99")
+    ratios = []
+    with tempfile.TemporaryDirectory() as folder:
+        before = cli_rate(args.pathlab, args.scene, args.spp, folder)
+        for round_index in range(args.rounds):
+            measured = viewer_rate(args.viewer, args.scene, args.spp, args.timeout)
+            after = cli_rate(args.pathlab, args.scene, args.spp, folder)
+            ratios.append(2 * measured / (before + after))
+            print(f"round {round_index + 1}: render {before:.3f}, viewer {measured:.3f}, render {after:.3f} "
+                  f"M samples/s: viewer / render {ratios[-1]:.3f}", file=sys.stderr)
+            before = after
+    print(f"{args.scene} at {args.spp} spp, {args.rounds} rounds of render, viewer, render")
+    print(f"viewer / render: median {statistics.median(ratios):.3f}, range {min(ratios):.3f} to {max(ratios):.3f}")
+
+
+if __name__ == "__main__":
+    main()
