@@ -4,8 +4,8 @@
 The viewer renders with the same renderer and settings as `pathlab render`, beside a window that
 it redraws; its goal is at least 0.9 of the command line's samples per second. On a shared
 virtual machine the speed drifts by more than that between runs, so this script alternates the
-two (C V C, one round) and takes each viewer run over the mean of its two neighbours, then the
-median and the range of those ratios over the rounds.
+two (C V C V C ..., one viewer run a round) and takes each viewer run over the mean of the two
+command-line runs beside it, then the median and the range of those ratios over the rounds.
 
 Each command-line run is `PATHLAB render SCENE --spp N --out TEMP.exr`, its figure the
 `M samples/s` it prints. Each viewer run is `VIEWER SCENE --spp N --log-fps`, its figure the
