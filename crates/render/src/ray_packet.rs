@@ -216,10 +216,7 @@ impl Lanes {
     /// Each lane's distance to `triangle` in f32, as the scalar test divides it.
     #[cfg(test)]
     fn distances(&self, triangle: &TriangleVertices) -> [f32; PACKET_LANES] {
-        std::array::from_fn(|lane| {
-            let ([a, b, c], [u, v, w]) = self.edge_functions(lane, triangle);
-            (u * a[2] + v * b[2] + w * c[2]) / (u + v + w)
-        })
+        std::array::from_fn(|lane| self.lane_test(lane, triangle).distance)
     }
 }
 
