@@ -22,6 +22,7 @@
 pub mod bvh;
 mod bvh_traversal;
 pub mod camera;
+mod diffuse_continuation;
 pub mod distribution;
 pub mod environment;
 pub mod environment_choice;

@@ -13,8 +13,9 @@
 //! What the stages change is the order of work: each stage runs one kind of code over up to
 //! [`BATCH`] paths, and finished paths leave the list of active ones after every bounce
 //! (compaction), so later stages touch only live paths. The closest-hit stage only traverses;
-//! the shadow stage computes its segments sixteen at a time in lanes (`shadow_query.rs`) and then
-//! only tests occlusion; in a small scene, on a CPU with AVX-512, both test packets of sixteen
+//! the shading stage draws the continuations of flat-shaded diffuse vertices sixteen at a time in
+//! lanes (`diffuse_continuation.rs`); the shadow stage computes its segments sixteen at a time in
+//! lanes (`shadow_query.rs`) and then only tests occlusion; in a small scene, on a CPU with AVX-512, both test packets of sixteen
 //! rays at once (`ray_packet.rs`). The batch's storage is allocated once per thread and reused.
 
 use std::cell::RefCell;
@@ -23,8 +24,10 @@ use std::ops::Range;
 use glam::Vec3;
 
 use crate::bvh_traversal::RayQuery;
+use crate::diffuse_continuation::{DiffuseContinuations, DiffuseVertex};
 use crate::integrator::{emission_weight, Origin, PathSample};
 use crate::light::LightSample;
+use crate::material::{BsdfSample, Material};
 use crate::offset::offset_ray_origin;
 use crate::render::RenderJob;
 use crate::sampler::PixelSample;
@@ -32,7 +35,7 @@ use crate::scene::{Scene, SurfaceHit};
 use crate::settings::RenderSettings;
 use crate::shading::ShadingFrame;
 use crate::shadow_query::shadow_queries;
-use crate::strategy::{DirectStrategy, RouletteMode};
+use crate::strategy::{DirectStrategy, IndirectStrategy, RouletteMode};
 use crate::{max_channel, Rgb};
 
 /// Paths traced together: enough that a stage's loop runs long, few enough that the batch's
@@ -71,6 +74,33 @@ struct ShadowRay {
     contribution: Rgb,
 }
 
+/// A path that goes on from a flat-shaded Lambertian vertex, waiting for its continuation to be
+/// drawn in lanes, with what it needs once drawn.
+#[derive(Clone, Copy, Debug)]
+struct DiffuseBounce {
+    /// The path's slot in the batch.
+    path: u32,
+    /// The hit point (for the next emission's MIS weight).
+    point: Vec3,
+    /// The BRDF's albedo: the weight of a cosine-weighted draw.
+    albedo: Rgb,
+    /// Whether light sampling ran at the vertex (for the next emission's MIS weight).
+    lights_sampled: bool,
+    /// The vertex's number for Russian roulette.
+    roulette: f32,
+}
+
+/// What shading a vertex did to its path.
+#[derive(Clone, Copy, Debug)]
+enum Shaded {
+    /// The path ends here.
+    Ends,
+    /// The path goes on, with its next ray set.
+    Continues,
+    /// The path goes on from a diffuse vertex whose continuation is still to be drawn.
+    Diffuse,
+}
+
 /// The storage of one batch, reused from batch to batch.
 #[derive(Debug, Default)]
 struct Batch {
@@ -82,6 +112,10 @@ struct Batch {
     hits: Vec<Option<SurfaceHit>>,
     /// Shadow rays of the current bounce.
     shadow_rays: Vec<ShadowRay>,
+    /// The current bounce's paths that wait for a diffuse continuation.
+    diffuse_bounces: Vec<DiffuseBounce>,
+    /// Their vertices, in the same order, and the continuations drawn there.
+    diffuse_continuations: DiffuseContinuations,
     /// The rays of the current stage's queries: each active path's ray, or the shadow rays that
     /// have a segment to test.
     queries: Vec<RayQuery>,
@@ -136,6 +170,8 @@ impl Batch {
             active: Vec::with_capacity(capacity),
             hits: Vec::with_capacity(capacity),
             shadow_rays: Vec::with_capacity(capacity),
+            diffuse_bounces: Vec::with_capacity(capacity),
+            diffuse_continuations: DiffuseContinuations::with_capacity(capacity),
             queries: Vec::with_capacity(capacity),
             shadow_query_rays: Vec::with_capacity(capacity),
         }
@@ -193,27 +229,47 @@ impl Batch {
     }
 
     /// The shading stage: at every active path's hit, counts the emission found, samples a
-    /// light (queueing the shadow ray), draws the continuation and plays roulette; paths that
-    /// end leave the active list.
+    /// light (queueing the shadow ray), draws the continuation (in lanes at diffuse vertices)
+    /// and plays roulette; paths that end leave the active list.
     fn shade(&mut self, scene: &Scene, settings: &RenderSettings) {
         self.shadow_rays.clear();
+        self.diffuse_bounces.clear();
+        self.diffuse_continuations.clear();
         let mut still_active = 0;
         for position in 0..self.active.len() {
             let slot = self.active[position];
             let path = &mut self.paths[slot as usize];
-            let continues = match &self.hits[position] {
+            let shaded = match &self.hits[position] {
                 None => {
                     escape(scene, settings, path);
-                    false
+                    Shaded::Ends
                 }
-                Some(hit) => shade_vertex(scene, settings, slot, path, hit, &mut self.shadow_rays),
+                Some(hit) => {
+                    let queues = (&mut self.shadow_rays, &mut self.diffuse_bounces, &mut self.diffuse_continuations);
+                    shade_vertex(scene, settings, slot, path, hit, queues)
+                }
             };
-            if continues {
-                self.active[still_active] = slot;
-                still_active += 1;
+            match shaded {
+                Shaded::Ends | Shaded::Diffuse => {}
+                Shaded::Continues => {
+                    self.active[still_active] = slot;
+                    still_active += 1;
+                }
             }
         }
         self.active.truncate(still_active);
+        self.diffuse_continuations.draw();
+        for (index, bounce) in self.diffuse_bounces.iter().enumerate() {
+            // No continuation: the draw is grazing, as where `Lambertian::sample` gives none.
+            let Some(continuation) = self.diffuse_continuations.continuation(index) else { continue };
+            let sample = BsdfSample { wi: continuation.wi, weight: bounce.albedo, pdf: continuation.pdf, delta: false };
+            let path = &mut self.paths[bounce.path as usize];
+            if go_on(settings, path, &sample, bounce.point, bounce.lights_sampled, bounce.roulette, || {
+                continuation.origin
+            }) {
+                self.active.push(bounce.path);
+            }
+        }
     }
 
     /// The shadow stage: adds each queued light sample whose shadow ray is unblocked.
@@ -257,16 +313,21 @@ fn escape(scene: &Scene, settings: &RenderSettings, path: &mut PathState) {
     }
 }
 
-/// One vertex of `trace_path`'s loop at `hit`, with the light sample's shadow ray queued on
-/// `shadow_rays` instead of traced; true when the path goes on.
+/// The queues shading fills: shadow rays, and the paths waiting for a diffuse continuation with
+/// their vertices.
+type ShadingQueues<'a> = (&'a mut Vec<ShadowRay>, &'a mut Vec<DiffuseBounce>, &'a mut DiffuseContinuations);
+
+/// One vertex of `trace_path`'s loop at `hit`, with the light sample's shadow ray queued
+/// instead of traced, and the continuation of a flat-shaded Lambertian vertex queued for the
+/// lanes.
 fn shade_vertex(
     scene: &Scene,
     settings: &RenderSettings,
     slot: u32,
     path: &mut PathState,
     hit: &SurfaceHit,
-    shadow_rays: &mut Vec<ShadowRay>,
-) -> bool {
+    (shadow_rays, diffuse_bounces, diffuse_continuations): ShadingQueues<'_>,
+) -> Shaded {
     let lights = scene.lights();
     let wo = -path.ray_direction;
     let emitted = lights.emitted(hit.triangle, wo);
@@ -277,11 +338,11 @@ fn shade_vertex(
         path.sample.radiance += path.throughput * emitted * weight;
     }
     if settings.max_depth != 0 && path.depth >= settings.max_depth {
-        return false;
+        return Shaded::Ends;
     }
     let material = &scene.surface_of(hit.triangle).material.with_ggx_sampling(settings.ggx_sampling);
     if material.is_black() {
-        return false;
+        return Shaded::Ends;
     }
     let frame = ShadingFrame::new(hit, wo, settings.normals);
     let lights_sampled = settings.direct.samples_lights() && !material.is_delta();
@@ -305,9 +366,45 @@ fn shade_vertex(
         }
     }
 
+    // Sampling the BRDF of a flat-shaded Lambertian vertex is `Lambertian::sample` about the
+    // geometric normal, which the lanes compute.
+    if let (false, IndirectStrategy::Brdf, Material::Lambertian(lambertian)) =
+        (frame.smooth, settings.indirect, material)
+    {
+        diffuse_continuations.push(&DiffuseVertex {
+            normal: frame.geometric,
+            u: u.bsdf_direction,
+            point: hit.point,
+            point_error: hit.point_error,
+            surface_normal: hit.normal,
+        });
+        let (albedo, roulette) = (lambertian.albedo, u.roulette);
+        diffuse_bounces.push(DiffuseBounce { path: slot, point: hit.point, albedo, lights_sampled, roulette });
+        return Shaded::Diffuse;
+    }
     let Some(sample) = frame.sample(settings.indirect, material, wo, u.bsdf_lobe, u.bsdf_direction) else {
-        return false;
+        return Shaded::Ends;
     };
+    let origin = || offset_ray_origin(hit.point, hit.point_error, hit.normal, sample.wi);
+    if go_on(settings, path, &sample, hit.point, lights_sampled, u.roulette, origin) {
+        Shaded::Continues
+    } else {
+        Shaded::Ends
+    }
+}
+
+/// The end of `trace_path`'s loop for a continuation `sample` drawn at `point`: the throughput
+/// takes its weight, roulette is played with the number `roulette_u`, and the path's next ray
+/// starts at `origin()`; true when the path goes on.
+fn go_on(
+    settings: &RenderSettings,
+    path: &mut PathState,
+    sample: &BsdfSample,
+    point: Vec3,
+    lights_sampled: bool,
+    roulette_u: f32,
+    origin: impl FnOnce() -> Vec3,
+) -> bool {
     path.throughput *= sample.weight;
     if !(max_channel(path.throughput) > 0.0) {
         return false;
@@ -319,17 +416,14 @@ fn shade_vertex(
             RouletteMode::Fixed => roulette.survival_probability,
             _ => max_channel(path.throughput).min(0.95),
         };
-        if u.roulette >= survival {
+        if roulette_u >= survival {
             return false;
         }
         path.throughput /= survival;
     }
-    path.came_from = if sample.delta {
-        Origin::Unweighted
-    } else {
-        Origin::Sampled { point: hit.point, pdf: sample.pdf, lights_sampled }
-    };
-    path.ray_origin = offset_ray_origin(hit.point, hit.point_error, hit.normal, sample.wi);
+    path.came_from =
+        if sample.delta { Origin::Unweighted } else { Origin::Sampled { point, pdf: sample.pdf, lights_sampled } };
+    path.ray_origin = origin();
     path.ray_direction = sample.wi;
     true
 }
