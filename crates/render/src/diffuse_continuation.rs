@@ -82,7 +82,7 @@ impl DiffuseContinuations {
         self.len = 0;
     }
 
-    /// Queues `vertex`; it is the `len()`-th before the push.
+    /// Queues `vertex`, as the one of index the number of vertices queued before it.
     #[inline]
     pub(crate) fn push(&mut self, vertex: &DiffuseVertex) {
         let (group, lane) = (self.len / CONTINUATION_LANES, self.len % CONTINUATION_LANES);

@@ -15,8 +15,8 @@
 //! (compaction), so later stages touch only live paths. The closest-hit stage only traverses;
 //! the shading stage draws the continuations of flat-shaded diffuse vertices sixteen at a time in
 //! lanes (`diffuse_continuation.rs`); the shadow stage computes its segments sixteen at a time in
-//! lanes (`shadow_query.rs`) and then only tests occlusion; in a small scene, on a CPU with AVX-512, both test packets of sixteen
-//! rays at once (`ray_packet.rs`). The batch's storage is allocated once per thread and reused.
+//! lanes (`shadow_query.rs`) and then only tests occlusion; in a small scene, on a CPU with
+//! AVX-512, both test packets of sixteen rays at once (`ray_packet.rs`). The batch's storage is allocated once per thread and reused.
 
 use std::cell::RefCell;
 use std::ops::Range;
@@ -101,6 +101,35 @@ enum Shaded {
     Diffuse,
 }
 
+/// What the shading stage queues, for the shadow stage and for its own lanes.
+#[derive(Debug, Default)]
+struct ShadingQueues {
+    /// Shadow rays of the current bounce.
+    shadow_rays: Vec<ShadowRay>,
+    /// The current bounce's paths that wait for a diffuse continuation.
+    diffuse_bounces: Vec<DiffuseBounce>,
+    /// Their vertices, in the same order, and the continuations drawn there.
+    diffuse_continuations: DiffuseContinuations,
+}
+
+impl ShadingQueues {
+    /// Empty queues for a batch of `capacity` paths.
+    fn with_capacity(capacity: usize) -> Self {
+        Self {
+            shadow_rays: Vec::with_capacity(capacity),
+            diffuse_bounces: Vec::with_capacity(capacity),
+            diffuse_continuations: DiffuseContinuations::with_capacity(capacity),
+        }
+    }
+
+    /// Empties every queue.
+    fn clear(&mut self) {
+        self.shadow_rays.clear();
+        self.diffuse_bounces.clear();
+        self.diffuse_continuations.clear();
+    }
+}
+
 /// The storage of one batch, reused from batch to batch.
 #[derive(Debug, Default)]
 struct Batch {
@@ -110,12 +139,9 @@ struct Batch {
     active: Vec<u32>,
     /// The closest hit of each active path's ray, in the order of `active`.
     hits: Vec<Option<SurfaceHit>>,
-    /// Shadow rays of the current bounce.
-    shadow_rays: Vec<ShadowRay>,
-    /// The current bounce's paths that wait for a diffuse continuation.
-    diffuse_bounces: Vec<DiffuseBounce>,
-    /// Their vertices, in the same order, and the continuations drawn there.
-    diffuse_continuations: DiffuseContinuations,
+    /// What the shading stage queues: the current bounce's shadow rays, and the diffuse
+    /// continuations it draws in lanes.
+    queues: ShadingQueues,
     /// The rays of the current stage's queries: each active path's ray, or the shadow rays that
     /// have a segment to test.
     queries: Vec<RayQuery>,
@@ -169,9 +195,7 @@ impl Batch {
             paths: Vec::with_capacity(capacity),
             active: Vec::with_capacity(capacity),
             hits: Vec::with_capacity(capacity),
-            shadow_rays: Vec::with_capacity(capacity),
-            diffuse_bounces: Vec::with_capacity(capacity),
-            diffuse_continuations: DiffuseContinuations::with_capacity(capacity),
+            queues: ShadingQueues::with_capacity(capacity),
             queries: Vec::with_capacity(capacity),
             shadow_query_rays: Vec::with_capacity(capacity),
         }
@@ -232,9 +256,7 @@ impl Batch {
     /// light (queueing the shadow ray), draws the continuation (in lanes at diffuse vertices)
     /// and plays roulette; paths that end leave the active list.
     fn shade(&mut self, scene: &Scene, settings: &RenderSettings) {
-        self.shadow_rays.clear();
-        self.diffuse_bounces.clear();
-        self.diffuse_continuations.clear();
+        self.queues.clear();
         let mut still_active = 0;
         for position in 0..self.active.len() {
             let slot = self.active[position];
@@ -244,10 +266,7 @@ impl Batch {
                     escape(scene, settings, path);
                     Shaded::Ends
                 }
-                Some(hit) => {
-                    let queues = (&mut self.shadow_rays, &mut self.diffuse_bounces, &mut self.diffuse_continuations);
-                    shade_vertex(scene, settings, slot, path, hit, queues)
-                }
+                Some(hit) => shade_vertex(scene, settings, slot, path, hit, &mut self.queues),
             };
             match shaded {
                 Shaded::Ends | Shaded::Diffuse => {}
@@ -258,10 +277,11 @@ impl Batch {
             }
         }
         self.active.truncate(still_active);
-        self.diffuse_continuations.draw();
-        for (index, bounce) in self.diffuse_bounces.iter().enumerate() {
+        let queues = &mut self.queues;
+        queues.diffuse_continuations.draw();
+        for (index, bounce) in queues.diffuse_bounces.iter().enumerate() {
             // No continuation: the draw is grazing, as where `Lambertian::sample` gives none.
-            let Some(continuation) = self.diffuse_continuations.continuation(index) else { continue };
+            let Some(continuation) = queues.diffuse_continuations.continuation(index) else { continue };
             let sample = BsdfSample { wi: continuation.wi, weight: bounce.albedo, pdf: continuation.pdf, delta: false };
             let path = &mut self.paths[bounce.path as usize];
             if go_on(settings, path, &sample, bounce.point, bounce.lights_sampled, bounce.roulette, || {
@@ -274,7 +294,7 @@ impl Batch {
 
     /// The shadow stage: adds each queued light sample whose shadow ray is unblocked.
     fn trace_shadow_rays(&mut self, scene: &Scene) {
-        let (paths, shadow_rays, owners) = (&mut self.paths, &self.shadow_rays, &mut self.shadow_query_rays);
+        let (paths, shadow_rays, owners) = (&mut self.paths, &self.queues.shadow_rays, &mut self.shadow_query_rays);
         let add = |paths: &mut [PathState], shadow_ray: &ShadowRay| {
             let sample = &mut paths[shadow_ray.path as usize].sample;
             sample.radiance += shadow_ray.contribution;
@@ -313,10 +333,6 @@ fn escape(scene: &Scene, settings: &RenderSettings, path: &mut PathState) {
     }
 }
 
-/// The queues shading fills: shadow rays, and the paths waiting for a diffuse continuation with
-/// their vertices.
-type ShadingQueues<'a> = (&'a mut Vec<ShadowRay>, &'a mut Vec<DiffuseBounce>, &'a mut DiffuseContinuations);
-
 /// One vertex of `trace_path`'s loop at `hit`, with the light sample's shadow ray queued
 /// instead of traced, and the continuation of a flat-shaded Lambertian vertex queued for the
 /// lanes.
@@ -326,7 +342,7 @@ fn shade_vertex(
     slot: u32,
     path: &mut PathState,
     hit: &SurfaceHit,
-    (shadow_rays, diffuse_bounces, diffuse_continuations): ShadingQueues<'_>,
+    queues: &mut ShadingQueues,
 ) -> Shaded {
     let lights = scene.lights();
     let wo = -path.ray_direction;
@@ -361,7 +377,7 @@ fn shade_vertex(
                     _ => 1.0,
                 };
                 let contribution = path.throughput * brdf * light.radiance * (cos_surface * weight / light.pdf);
-                shadow_rays.push(ShadowRay { path: slot, from: *hit, light, contribution });
+                queues.shadow_rays.push(ShadowRay { path: slot, from: *hit, light, contribution });
             }
         }
     }
@@ -371,7 +387,7 @@ fn shade_vertex(
     if let (false, IndirectStrategy::Brdf, Material::Lambertian(lambertian)) =
         (frame.smooth, settings.indirect, material)
     {
-        diffuse_continuations.push(&DiffuseVertex {
+        queues.diffuse_continuations.push(&DiffuseVertex {
             normal: frame.geometric,
             u: u.bsdf_direction,
             point: hit.point,
@@ -379,7 +395,7 @@ fn shade_vertex(
             surface_normal: hit.normal,
         });
         let (albedo, roulette) = (lambertian.albedo, u.roulette);
-        diffuse_bounces.push(DiffuseBounce { path: slot, point: hit.point, albedo, lights_sampled, roulette });
+        queues.diffuse_bounces.push(DiffuseBounce { path: slot, point: hit.point, albedo, lights_sampled, roulette });
         return Shaded::Diffuse;
     }
     let Some(sample) = frame.sample(settings.indirect, material, wo, u.bsdf_lobe, u.bsdf_direction) else {
