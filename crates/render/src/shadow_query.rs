@@ -1,8 +1,9 @@
 //! The occlusion query of a light sample: the shadow ray from a surface point to a point on a
 //! light, both ends offset off their surfaces, or the ray toward the environment.
 //!
-//! [`shadow_query`] answers for one light sample; [`shadow_queries`] answers for many, sixteen
-//! segments at a time in lanes (the wavefront's shadow stage). The lanes compute the scalar
+//! [`shadow_query`] answers for one light sample; [`ShadowQueries`] answers for many, sixteen
+//! segments at a time in lanes (the wavefront's shadow stage), each written into its lanes as
+//! it is queued. The lanes compute the scalar
 //! query's own f32 operations in its order (IEEE arithmetic, square root and division give the
 //! same bits in a vector lane as in a scalar register, and Rust never fuses a multiply and an
 //! add), so both give the same queries bit for bit and the two integrators stay identical. The
@@ -50,48 +51,74 @@ const SEGMENT_END: f32 = 1.0 - 1e-4;
 /// Segments computed together.
 const SEGMENT_LANES: usize = 16;
 
-/// Hands `found(i, query)` what [`shadow_query`] returns for the `i`-th of `samples` (a surface
-/// point and a light sample seen from it), for each in order; segments to points on lights are
-/// computed sixteen at a time.
-pub(crate) fn shadow_queries<'a>(
-    samples: impl IntoIterator<Item = (&'a SurfaceHit, &'a LightSample)>,
-    mut found: impl FnMut(usize, Option<RayQuery>),
-) {
-    let mut segments = SegmentLanes::default();
-    let mut queries = SegmentQueries::default();
-    // The samples of the current group, in order.
-    let mut group: [Option<(&SurfaceHit, &LightSample)>; SEGMENT_LANES] = [None; SEGMENT_LANES];
-    let (mut filled, mut first) = (0, 0);
-    for (from, light) in samples {
-        segments.set(filled, from, light);
-        group[filled] = Some((from, light));
-        filled += 1;
-        if filled == SEGMENT_LANES {
-            answer_group(&segments, &mut queries, &group, first, &mut found);
-            first += SEGMENT_LANES;
-            filled = 0;
-        }
-    }
-    answer_group(&segments, &mut queries, &group[..filled], first, &mut found);
+/// The occlusion queries of many light samples: what [`shadow_query`] returns for each, segments
+/// to points on lights computed sixteen at a time. Each sample is written into its lanes as it
+/// is queued (a record of it, copied into the lanes later, cost a second copy of every sample);
+/// the storage is kept from bounce to bounce, so queueing allocates nothing after the first.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct ShadowQueries {
+    /// The segments' ends, written by [`Self::push`].
+    segments: Vec<SegmentLanes>,
+    /// Their queries, written by [`Self::compute`].
+    queries: Vec<SegmentQueries>,
+    /// The queries toward the environment, computed alone when queued, with their indices.
+    distant: Vec<(usize, Option<RayQuery>)>,
+    /// Samples queued since the last [`Self::clear`].
+    len: usize,
 }
 
-/// Hands `found` the queries of `group`, whose segments are in `segments`' first lanes and whose
-/// first sample is the `first`-th; a distant light sample is answered alone.
-fn answer_group(
-    segments: &SegmentLanes,
-    queries: &mut SegmentQueries,
-    group: &[Option<(&SurfaceHit, &LightSample)>],
-    first: usize,
-    found: &mut impl FnMut(usize, Option<RayQuery>),
-) {
-    if group.is_empty() {
-        return;
+impl ShadowQueries {
+    /// Storage for `capacity` samples.
+    pub(crate) fn with_capacity(capacity: usize) -> Self {
+        let groups = capacity.div_ceil(SEGMENT_LANES);
+        Self {
+            segments: vec![SegmentLanes::default(); groups],
+            queries: vec![SegmentQueries::default(); groups],
+            distant: Vec::with_capacity(capacity),
+            len: 0,
+        }
     }
-    segment_queries(segments, queries);
-    for (lane, &sample) in group.iter().enumerate() {
-        let Some((from, light)) = sample else { continue };
-        let query = if light.is_distant() { shadow_query(from, light) } else { queries.query(lane) };
-        found(first + lane, query);
+
+    /// Forgets every sample.
+    pub(crate) fn clear(&mut self) {
+        self.distant.clear();
+        self.len = 0;
+    }
+
+    /// Queues the light sample `light` seen from surface point `from`, as the one of index the
+    /// number of samples queued before it.
+    #[inline]
+    pub(crate) fn push(&mut self, from: &SurfaceHit, light: &LightSample) {
+        let (group, lane) = (self.len / SEGMENT_LANES, self.len % SEGMENT_LANES);
+        if group == self.segments.len() {
+            self.segments.push(SegmentLanes::default());
+            self.queries.push(SegmentQueries::default());
+        }
+        if light.is_distant() {
+            self.distant.push((self.len, shadow_query(from, light)));
+        }
+        self.segments[group].set(lane, from, light);
+        self.len += 1;
+    }
+
+    /// Computes the query of every queued sample.
+    pub(crate) fn compute(&mut self) {
+        let groups = self.len.div_ceil(SEGMENT_LANES);
+        for (segments, queries) in self.segments[..groups].iter().zip(&mut self.queries[..groups]) {
+            segment_queries(segments, queries);
+        }
+        // A distant sample's query is not its lane's segment: the one computed when it was
+        // queued replaces it.
+        for &(index, query) in &self.distant {
+            self.queries[index / SEGMENT_LANES].set(index % SEGMENT_LANES, query);
+        }
+    }
+
+    /// The query [`Self::compute`] computed for the `index`-th sample, or `None` for an empty
+    /// segment.
+    #[inline]
+    pub(crate) fn query(&self, index: usize) -> Option<RayQuery> {
+        self.queries[index / SEGMENT_LANES].query(index % SEGMENT_LANES)
     }
 }
 
@@ -136,6 +163,17 @@ struct SegmentQueries {
 }
 
 impl SegmentQueries {
+    /// Puts `query` in lane `lane`.
+    fn set(&mut self, lane: usize, query: Option<RayQuery>) {
+        self.nonempty[lane] = query.is_some();
+        let query = query.unwrap_or(RayQuery { origin: Vec3::ZERO, direction: Vec3::ZERO, t_max: 0.0 });
+        for axis in 0..3 {
+            self.origin[axis][lane] = query.origin[axis];
+            self.direction[axis][lane] = query.direction[axis];
+        }
+        self.t_max[lane] = query.t_max;
+    }
+
     /// The query of lane `lane`, or `None` for an empty segment.
     #[inline]
     fn query(&self, lane: usize) -> Option<RayQuery> {
@@ -231,19 +269,24 @@ mod tests {
             let light = light_sample(to_point, error(&mut stream), to_normal, index % 11 == 0);
             pairs.push((from, light));
         }
-        let mut answers = Vec::new();
-        shadow_queries(pairs.iter().map(|(from, light)| (from, light)), |index, query| {
-            assert_eq!(index, answers.len(), "in order");
-            answers.push(query);
-        });
-        assert_eq!(answers.len(), pairs.len());
-        let mut empty = 0;
-        for ((from, light), answer) in pairs.iter().zip(answers) {
-            let scalar = shadow_query(from, light);
-            empty += usize::from(scalar.is_none());
-            assert_eq!(bits(answer), bits(scalar), "from {from:?} to {light:?}");
-        }
+        let scalar: Vec<_> = pairs.iter().map(|(from, light)| bits(shadow_query(from, light))).collect();
         // Coincident exact ends give empty segments, and the lanes must say so too.
+        let empty = scalar.iter().filter(|query| query.is_none()).count();
         assert!(empty > 100, "{empty} empty segments");
+        // Storage for fewer than all, so that queueing grows it, and reused: every count leaves
+        // stale lanes (and a distant sample's lane) behind for the next.
+        let mut queries = ShadowQueries::with_capacity(SEGMENT_LANES + 1);
+        for count in (pairs.len() - 2 * SEGMENT_LANES)..=pairs.len() {
+            queries.clear();
+            pairs[..count].iter().for_each(|(from, light)| queries.push(from, light));
+            queries.compute();
+            for (index, (from, light)) in pairs[..count].iter().enumerate() {
+                assert_eq!(
+                    bits(queries.query(index)),
+                    scalar[index],
+                    "sample {index} of {count}: {from:?} to {light:?}"
+                );
+            }
+        }
     }
 }

@@ -26,7 +26,6 @@ use glam::Vec3;
 use crate::bvh_traversal::RayQuery;
 use crate::diffuse_continuation::{DiffuseContinuations, DiffuseVertex};
 use crate::integrator::{emission_weight, Origin, PathSample};
-use crate::light::LightSample;
 use crate::material::{BsdfSample, Material};
 use crate::offset::offset_ray_origin;
 use crate::render::RenderJob;
@@ -34,7 +33,7 @@ use crate::sampler::PixelSample;
 use crate::scene::{Scene, SurfaceHit};
 use crate::settings::RenderSettings;
 use crate::shading::ShadingFrame;
-use crate::shadow_query::shadow_queries;
+use crate::shadow_query::ShadowQueries;
 use crate::strategy::{DirectStrategy, IndirectStrategy, RouletteMode};
 use crate::{max_channel, Rgb};
 
@@ -61,15 +60,12 @@ struct PathState {
     depth: u32,
 }
 
-/// A shadow ray waiting for its occlusion test, with what its path gains if it is unblocked.
+/// A shadow ray waiting for its occlusion test (queued in the shading stage's
+/// [`ShadowQueries`]), with what its path gains if it is unblocked.
 #[derive(Clone, Copy, Debug)]
 struct ShadowRay {
     /// The path's slot in the batch.
     path: u32,
-    /// The shading point.
-    from: SurfaceHit,
-    /// The light sample the ray goes to.
-    light: LightSample,
     /// Radiance the light sample contributes, MIS weight and throughput included.
     contribution: Rgb,
 }
@@ -106,6 +102,8 @@ enum Shaded {
 struct ShadingQueues {
     /// Shadow rays of the current bounce.
     shadow_rays: Vec<ShadowRay>,
+    /// Their occlusion queries, in the same order.
+    shadow_queries: ShadowQueries,
     /// The current bounce's paths that wait for a diffuse continuation.
     diffuse_bounces: Vec<DiffuseBounce>,
     /// Their vertices, in the same order, and the continuations drawn there.
@@ -117,6 +115,7 @@ impl ShadingQueues {
     fn with_capacity(capacity: usize) -> Self {
         Self {
             shadow_rays: Vec::with_capacity(capacity),
+            shadow_queries: ShadowQueries::with_capacity(capacity),
             diffuse_bounces: Vec::with_capacity(capacity),
             diffuse_continuations: DiffuseContinuations::with_capacity(capacity),
         }
@@ -125,6 +124,7 @@ impl ShadingQueues {
     /// Empties every queue.
     fn clear(&mut self) {
         self.shadow_rays.clear();
+        self.shadow_queries.clear();
         self.diffuse_bounces.clear();
         self.diffuse_continuations.clear();
     }
@@ -294,7 +294,8 @@ impl Batch {
 
     /// The shadow stage: adds each queued light sample whose shadow ray is unblocked.
     fn trace_shadow_rays(&mut self, scene: &Scene) {
-        let (paths, shadow_rays, owners) = (&mut self.paths, &self.queues.shadow_rays, &mut self.shadow_query_rays);
+        let (paths, owners) = (&mut self.paths, &mut self.shadow_query_rays);
+        let (shadow_rays, shadow_queries) = (&self.queues.shadow_rays, &mut self.queues.shadow_queries);
         let add = |paths: &mut [PathState], shadow_ray: &ShadowRay| {
             let sample = &mut paths[shadow_ray.path as usize].sample;
             sample.radiance += shadow_ray.contribution;
@@ -302,17 +303,17 @@ impl Batch {
         };
         self.queries.clear();
         owners.clear();
-        let queries = &mut self.queries;
-        shadow_queries(shadow_rays.iter().map(|shadow_ray| (&shadow_ray.from, &shadow_ray.light)), |index, query| {
-            match query {
+        shadow_queries.compute();
+        for (index, shadow_ray) in shadow_rays.iter().enumerate() {
+            match shadow_queries.query(index) {
                 // An empty segment: nothing can block it.
-                None => add(paths, &shadow_rays[index]),
+                None => add(paths, shadow_ray),
                 Some(query) => {
-                    queries.push(query);
+                    self.queries.push(query);
                     owners.push(index as u32);
                 }
             }
-        });
+        }
         scene.occluded_all(&self.queries, |query, occluded| {
             if !occluded {
                 add(paths, &shadow_rays[owners[query] as usize]);
@@ -377,7 +378,8 @@ fn shade_vertex(
                     _ => 1.0,
                 };
                 let contribution = path.throughput * brdf * light.radiance * (cos_surface * weight / light.pdf);
-                queues.shadow_rays.push(ShadowRay { path: slot, from: *hit, light, contribution });
+                queues.shadow_queries.push(hit, &light);
+                queues.shadow_rays.push(ShadowRay { path: slot, contribution });
             }
         }
     }
