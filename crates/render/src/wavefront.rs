@@ -60,8 +60,8 @@ struct PathState {
     depth: u32,
 }
 
-/// A shadow ray waiting for its occlusion test (queued in the shading stage's
-/// [`ShadowQueries`]), with what its path gains if it is unblocked.
+/// A shadow ray waiting for its occlusion test, with what its path gains if it is unblocked; its
+/// query waits at the same index of the shading stage's [`ShadowQueries`].
 #[derive(Clone, Copy, Debug)]
 struct ShadowRay {
     /// The path's slot in the batch.
@@ -269,6 +269,7 @@ impl Batch {
                 Some(hit) => shade_vertex(scene, settings, slot, path, hit, &mut self.queues),
             };
             match shaded {
+                // A diffuse vertex's path rejoins the list below, once its continuation is drawn.
                 Shaded::Ends | Shaded::Diffuse => {}
                 Shaded::Continues => {
                     self.active[still_active] = slot;
