@@ -21,6 +21,7 @@ use glam::{Vec2, Vec3};
 use multiversion::multiversion;
 
 use crate::frame::Frame;
+use crate::lane_groups::LaneGroups;
 use crate::offset::offset_ray_origin_lane;
 use crate::sampling::{cosine_hemisphere_pdf, sample_cosine_hemisphere};
 
@@ -54,52 +55,33 @@ pub(crate) struct Continuation {
 }
 
 /// The diffuse vertices of one bounce, sixteen to a group of lanes, and their continuations
-/// once drawn. The storage is kept from bounce to bounce, so drawing allocates nothing after
-/// the first.
+/// once drawn.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct DiffuseContinuations {
-    /// The vertices, coordinate by coordinate, written in place by [`Self::push`].
-    vertices: Vec<VertexLanes>,
-    /// The continuations of each group, written by [`Self::draw`].
-    drawn: Vec<ContinuationLanes>,
-    /// Vertices pushed since the last [`Self::clear`].
-    len: usize,
+    /// The vertices, coordinate by coordinate, and the continuations drawn there.
+    groups: LaneGroups<VertexLanes, ContinuationLanes, CONTINUATION_LANES>,
 }
 
 impl DiffuseContinuations {
     /// Storage for `capacity` vertices.
     pub(crate) fn with_capacity(capacity: usize) -> Self {
-        let groups = capacity.div_ceil(CONTINUATION_LANES);
-        Self {
-            vertices: vec![VertexLanes::default(); groups],
-            drawn: vec![ContinuationLanes::default(); groups],
-            len: 0,
-        }
+        Self { groups: LaneGroups::with_capacity(capacity) }
     }
 
     /// Forgets every vertex.
     pub(crate) fn clear(&mut self) {
-        self.len = 0;
+        self.groups.clear();
     }
 
     /// Queues `vertex`, as the one of index the number of vertices queued before it.
     #[inline]
     pub(crate) fn push(&mut self, vertex: &DiffuseVertex) {
-        let (group, lane) = (self.len / CONTINUATION_LANES, self.len % CONTINUATION_LANES);
-        if group == self.vertices.len() {
-            self.vertices.push(VertexLanes::default());
-            self.drawn.push(ContinuationLanes::default());
-        }
-        self.vertices[group].set(lane, vertex);
-        self.len += 1;
+        self.groups.push(|lanes, lane| lanes.set(lane, vertex));
     }
 
     /// Draws the continuation of every queued vertex, sixteen at a time.
     pub(crate) fn draw(&mut self) {
-        let groups = self.len.div_ceil(CONTINUATION_LANES);
-        for (vertices, drawn) in self.vertices[..groups].iter().zip(&mut self.drawn[..groups]) {
-            draw_continuations(vertices, drawn);
-        }
+        self.groups.compute(draw_continuations);
     }
 
     /// The continuation [`Self::draw`] drew at the `index`-th vertex, or `None` where the draw
@@ -107,7 +89,8 @@ impl DiffuseContinuations {
     /// [`Lambertian::sample`](crate::material::Lambertian::sample) returns `None`).
     #[inline]
     pub(crate) fn continuation(&self, index: usize) -> Option<Continuation> {
-        self.drawn[index / CONTINUATION_LANES].continuation(index % CONTINUATION_LANES)
+        let (drawn, lane) = self.groups.output(index);
+        drawn.continuation(lane)
     }
 }
 

@@ -35,6 +35,7 @@ pub mod heuristic;
 pub mod image_io;
 pub mod integrator;
 pub mod integrator_choice;
+mod lane_groups;
 pub mod light;
 pub mod material;
 pub mod metrics;

@@ -3,17 +3,18 @@
 //!
 //! [`shadow_query`] answers for one light sample; [`ShadowQueries`] answers for many, sixteen
 //! segments at a time in lanes (the wavefront's shadow stage), each written into its lanes as
-//! it is queued. The lanes compute the scalar
-//! query's own f32 operations in its order (IEEE arithmetic, square root and division give the
-//! same bits in a vector lane as in a scalar register, and Rust never fuses a multiply and an
-//! add), so both give the same queries bit for bit and the two integrators stay identical. The
-//! per-ray work here is long and free of branches (two offsets, a square root and three
-//! divisions), the kind that pays in lanes: measured in `docs/performance.md`.
+//! it is queued. The lanes compute the scalar query's own f32 operations in its order (IEEE
+//! arithmetic, square root and division give the same bits in a vector lane as in a scalar
+//! register, and Rust never fuses a multiply and an add), so both give the same queries bit for
+//! bit and the two integrators stay identical. The per-ray work here is long and free of
+//! branches (two offsets, a square root and three divisions), the kind that pays in lanes:
+//! measured in `docs/performance.md`.
 
 use glam::Vec3;
 use multiversion::multiversion;
 
 use crate::bvh_traversal::RayQuery;
+use crate::lane_groups::LaneGroups;
 use crate::light::LightSample;
 use crate::offset::{offset_ray_origin, offset_ray_origin_lane};
 use crate::scene::SurfaceHit;
@@ -53,64 +54,45 @@ const SEGMENT_LANES: usize = 16;
 
 /// The occlusion queries of many light samples: what [`shadow_query`] returns for each, segments
 /// to points on lights computed sixteen at a time. Each sample is written into its lanes as it
-/// is queued (a record of it, copied into the lanes later, cost a second copy of every sample);
-/// the storage is kept from bounce to bounce, so queueing allocates nothing after the first.
+/// is queued (a record of it, copied into the lanes later, cost a second copy of every sample).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct ShadowQueries {
-    /// The segments' ends, written by [`Self::push`].
-    segments: Vec<SegmentLanes>,
-    /// Their queries, written by [`Self::compute`].
-    queries: Vec<SegmentQueries>,
+    /// The segments' ends, coordinate by coordinate, and their queries.
+    groups: LaneGroups<SegmentLanes, SegmentQueries, SEGMENT_LANES>,
     /// The queries toward the environment, computed alone when queued, with their indices.
     distant: Vec<(usize, Option<RayQuery>)>,
-    /// Samples queued since the last [`Self::clear`].
-    len: usize,
 }
 
 impl ShadowQueries {
     /// Storage for `capacity` samples.
     pub(crate) fn with_capacity(capacity: usize) -> Self {
-        let groups = capacity.div_ceil(SEGMENT_LANES);
-        Self {
-            segments: vec![SegmentLanes::default(); groups],
-            queries: vec![SegmentQueries::default(); groups],
-            distant: Vec::with_capacity(capacity),
-            len: 0,
-        }
+        Self { groups: LaneGroups::with_capacity(capacity), distant: Vec::with_capacity(capacity) }
     }
 
     /// Forgets every sample.
     pub(crate) fn clear(&mut self) {
+        self.groups.clear();
         self.distant.clear();
-        self.len = 0;
     }
 
     /// Queues the light sample `light` seen from surface point `from`, as the one of index the
     /// number of samples queued before it.
     #[inline]
     pub(crate) fn push(&mut self, from: &SurfaceHit, light: &LightSample) {
-        let (group, lane) = (self.len / SEGMENT_LANES, self.len % SEGMENT_LANES);
-        if group == self.segments.len() {
-            self.segments.push(SegmentLanes::default());
-            self.queries.push(SegmentQueries::default());
-        }
         if light.is_distant() {
-            self.distant.push((self.len, shadow_query(from, light)));
+            self.distant.push((self.groups.len(), shadow_query(from, light)));
         }
-        self.segments[group].set(lane, from, light);
-        self.len += 1;
+        self.groups.push(|segments, lane| segments.set(lane, from, light));
     }
 
     /// Computes the query of every queued sample.
     pub(crate) fn compute(&mut self) {
-        let groups = self.len.div_ceil(SEGMENT_LANES);
-        for (segments, queries) in self.segments[..groups].iter().zip(&mut self.queries[..groups]) {
-            segment_queries(segments, queries);
-        }
+        self.groups.compute(segment_queries);
         // A distant sample's query is not its lane's segment: the one computed when it was
         // queued replaces it.
         for &(index, query) in &self.distant {
-            self.queries[index / SEGMENT_LANES].set(index % SEGMENT_LANES, query);
+            let (queries, lane) = self.groups.output_mut(index);
+            queries.set(lane, query);
         }
     }
 
@@ -118,7 +100,8 @@ impl ShadowQueries {
     /// segment.
     #[inline]
     pub(crate) fn query(&self, index: usize) -> Option<RayQuery> {
-        self.queries[index / SEGMENT_LANES].query(index % SEGMENT_LANES)
+        let (queries, lane) = self.groups.output(index);
+        queries.query(lane)
     }
 }
 
