@@ -369,15 +369,17 @@ impl Film {
             return None;
         }
         let channels = 3.0 * self.pixels.len() as f64;
-        let mse = self.estimated_rmse()?.powi(2);
-        let mut variance = 0.0;
+        // One sweep for both sums: the first is `estimated_rmse`'s, term for term.
+        let (mut total, mut variance) = (0.0, 0.0);
         for index in 0..self.pixels.len() {
             let stats = self.error_stats(index)?;
             if stats.count < 4 {
                 return None;
             }
+            total += stats.variance_of_mean().iter().sum::<f64>();
             variance += stats.variance_of_error_estimate().iter().map(|variance| variance.sqrt()).sum::<f64>().powi(2);
         }
+        let mse = total / channels;
         let half_width = RMSE_INTERVAL_Z * variance.sqrt() / channels;
         Some(((mse - half_width).max(0.0).sqrt(), (mse + half_width).sqrt()))
     }

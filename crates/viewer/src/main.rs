@@ -244,7 +244,7 @@ fn main() -> ExitCode {
             if software && !window_given && remembered.is_none() {
                 creation.egui_ctx.send_viewport_cmd(egui::ViewportCommand::InnerSize(SOFTWARE_WINDOW.into()));
             }
-            let preview_hz = app.choose_preview_hz(software);
+            let preview_hz = app.adapt_to_rasterizer(&creation.egui_ctx, software);
             if log_fps {
                 eprintln!("pathlab-viewer: refreshing the image at most {preview_hz} times a second while rendering");
             }

@@ -183,9 +183,15 @@ impl ViewerApp {
         Remembered::of(&self.state, self.scene.as_ref().map(|scene| scene.path.clone()))
     }
 
-    /// Sets the default refresh rate of the image for a window drawn by a software rasterizer
-    /// or not, unless `--preview-hz` chose one; returns the rate in effect.
-    pub fn choose_preview_hz(&self, software: bool) -> f64 {
+    /// Fits the viewer to a window drawn by a software rasterizer or not: sets the default
+    /// refresh rate of the image, unless `--preview-hz` chose one, and returns the rate in
+    /// effect. With a software rasterizer egui's animations are also turned off: each of their
+    /// frames costs the render as much CPU as a refresh of the image, and at start-up the scroll
+    /// bars' and a tooltip's fades drew a dozen frames in half a second.
+    pub fn adapt_to_rasterizer(&self, context: &egui::Context, software: bool) -> f64 {
+        if software {
+            context.all_styles_mut(|style| style.animation_time = 0.0);
+        }
         if self.options.preview_hz > 0.0 {
             return self.options.preview_hz;
         }

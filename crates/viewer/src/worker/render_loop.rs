@@ -43,6 +43,10 @@ struct Half {
     /// When this run started, and when its latest pass ended.
     started: Instant,
     last_pass_end: Instant,
+    /// The statistics of `film` as it is, once measured: a sweep of the film costs milliseconds
+    /// in which the render threads wait, so each pass measures it once for its curve point and
+    /// its snapshot (`None` once the film or the reference changes).
+    stats: Option<HalfStats>,
 }
 
 impl Half {
@@ -58,6 +62,7 @@ impl Half {
             pass_samples: 1,
             started: now,
             last_pass_end: now,
+            stats: None,
         }
     }
 }
@@ -291,7 +296,7 @@ impl Worker {
                 }
             }
             Command::ClearReference => {
-                self.reference = None;
+                self.replace_reference(None);
                 self.changed();
             }
             Command::ClearCurves => {
@@ -424,6 +429,7 @@ impl Worker {
         state.seconds = 0.0;
         state.samples = 0;
         state.rays = 0;
+        state.stats = None;
         // The first image after a restart comes after one quick pass.
         state.pass_samples = 1;
         let reuse = !new_curve && self.curves.get(state.curve).is_some_and(|curve| curve.half == half);
@@ -483,9 +489,17 @@ impl Worker {
             }
         }
         let name = reference.name.clone();
-        self.reference = Some(reference);
+        self.replace_reference(Some(reference));
         self.event(WorkerEvent::ReferenceSet(name));
         self.changed();
+    }
+
+    /// Sets the reference, which every half's true error is measured against.
+    fn replace_reference(&mut self, reference: Option<Reference>) {
+        self.reference = reference;
+        for half in &mut self.halves {
+            half.stats = None;
+        }
     }
 
     /// Renders one pass of the half with fewer samples, reading the commands that arrive
@@ -555,12 +569,14 @@ impl Worker {
         half.samples += pass.samples;
         half.rays += pass.rays;
         let reference = self.reference.as_ref().map(|reference| reference.pixels.as_slice());
+        let stats = HalfStats::measure(&half.film, half.seconds, half.samples, half.rays, reference);
+        half.stats = Some(stats);
         let point = CurvePoint {
-            spp: half.film.samples_per_pixel(),
-            seconds: half.seconds,
-            estimated_rmse: half.film.estimated_rmse(),
-            estimated_rmse_interval: half.film.estimated_rmse_interval(),
-            true_rmse: reference.map(|reference| crate::stats::rmse_against(&half.film, reference)),
+            spp: stats.spp,
+            seconds: stats.seconds,
+            estimated_rmse: stats.estimated_rmse,
+            estimated_rmse_interval: stats.estimated_rmse_interval,
+            true_rmse: stats.true_rmse,
         };
         if let Some(curve) = self.curves.get_mut(half.curve) {
             Arc::make_mut(curve).record(point);
@@ -592,13 +608,15 @@ impl Worker {
         let probe = self.probe;
         let halves = self
             .halves
-            .iter()
+            .iter_mut()
             .zip(images)
             .map(|(half, image)| HalfSnapshot {
                 settings: half.settings,
                 label: self.curves.get(half.curve).map(|curve| curve.label.clone()).unwrap_or_default(),
                 curve: half.curve,
-                stats: HalfStats::measure(&half.film, half.seconds, half.samples, half.rays, reference),
+                stats: *half.stats.get_or_insert_with(|| {
+                    HalfStats::measure(&half.film, half.seconds, half.samples, half.rays, reference)
+                }),
                 wall_seconds: half.last_pass_end.duration_since(half.started).as_secs_f64(),
                 image,
                 probe: probe
