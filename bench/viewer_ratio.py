@@ -13,6 +13,12 @@ wall-time rate of the line it prints when the target is reached ("reached N spp:
 script then closes the window. The viewer needs a display: under Xvfb, `Xvfb :99 &` and
 `DISPLAY=:99`. Its saved settings are kept out of the way (a fresh XDG_DATA_HOME per run).
 
+Each round also gives the viewer's rate after its first progress line (about a second in, once
+the window is up), over the same command-line mean: the accumulation without the window's
+start (lavapipe compiling its pipelines and drawing the first frames beside the first passes).
+It comes from the progress lines' cumulative figures, the samples (spp times the pixels) and
+their wall-time rate, against the target's line.
+
 Usage:
   python3 bench/viewer_ratio.py --viewer target/release/pathlab-viewer \
       --pathlab target/release/pathlab [--rounds 4] [--spp 256] [--scene S] [--timeout 120]
@@ -40,20 +46,30 @@ def cli_rate(pathlab, scene, spp, folder):
 
 
 def viewer_rate(viewer, scene, spp, timeout):
-    """One viewer run's M samples per second of wall time, up to its target."""
+    """One viewer run's M samples per second of wall time up to its target, and from its first
+    progress line with samples to its target (None if it printed none before the target)."""
     command = [viewer, scene, "--spp", str(spp), "--log-fps"]
     with tempfile.TemporaryDirectory() as data, tempfile.TemporaryDirectory() as runtime:
         os.chmod(runtime, 0o700)
         env = dict(os.environ, XDG_DATA_HOME=data, XDG_RUNTIME_DIR=runtime)
         process = subprocess.Popen(command, stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True, env=env)
         deadline = time.monotonic() + timeout
-        rate, lines = None, []
+        rate, lines, first, steady = None, [], None, None
         try:
             for line in process.stderr:
                 lines.append(line.rstrip())
-                found = re.search(r"reached \d+ spp: .* \(([0-9.]+) M samples/s\), ", line)
+                progress = re.search(r" (\d+) spp, .* ([0-9.]+) M samples/s of wall time", line)
+                if first is None and progress and int(progress.group(1)) > 0:
+                    first = (int(progress.group(1)), float(progress.group(2)))
+                found = re.search(r"reached \d+ spp: (\d+) samples in ([0-9.]+) s of wall time \(([0-9.]+) M samples/s\), ",
+                                  line)
                 if found:
-                    rate = float(found.group(1))
+                    rate = float(found.group(3))
+                    samples, wall = int(found.group(1)), float(found.group(2))
+                    if first is not None and first[0] < spp:
+                        first_samples = first[0] * samples / spp
+                        first_wall = first_samples / (first[1] * 1e6)
+                        steady = (samples - first_samples) / (wall - first_wall) / 1e6
                     break
                 if time.monotonic() > deadline:
                     break
@@ -68,7 +84,7 @@ def viewer_rate(viewer, scene, spp, timeout):
         tail = "\n".join(lines[-10:])
         raise SystemExit(f"{' '.join(command)} did not report reaching {spp} spp within {timeout} s "
                          f"(exit {process.returncode}); its last lines:\n{tail}")
-    return rate
+    return rate, steady
 
 
 def main():
@@ -84,18 +100,25 @@ def main():
         parser.error("--rounds and --spp must be at least 1")
     if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
         raise SystemExit("the viewer needs a display: start `Xvfb :99 &` and set DISPLAY=:99")
-    ratios = []
+    ratios, steady_ratios = [], []
     with tempfile.TemporaryDirectory() as folder:
         before = cli_rate(args.pathlab, args.scene, args.spp, folder)
         for round_index in range(args.rounds):
-            measured = viewer_rate(args.viewer, args.scene, args.spp, args.timeout)
+            measured, steady = viewer_rate(args.viewer, args.scene, args.spp, args.timeout)
             after = cli_rate(args.pathlab, args.scene, args.spp, folder)
             ratios.append(2 * measured / (before + after))
-            print(f"round {round_index + 1}: render {before:.3f}, viewer {measured:.3f}, render {after:.3f} "
-                  f"M samples/s: viewer / render {ratios[-1]:.3f}", file=sys.stderr)
+            line = (f"round {round_index + 1}: render {before:.3f}, viewer {measured:.3f}, render {after:.3f} "
+                    f"M samples/s: viewer / render {ratios[-1]:.3f}")
+            if steady is not None:
+                steady_ratios.append(2 * steady / (before + after))
+                line += f"; after the first second {steady:.3f} M samples/s, {steady_ratios[-1]:.3f}"
+            print(line, file=sys.stderr)
             before = after
     print(f"{args.scene} at {args.spp} spp, {args.rounds} rounds of render, viewer, render")
     print(f"viewer / render: median {statistics.median(ratios):.3f}, range {min(ratios):.3f} to {max(ratios):.3f}")
+    if steady_ratios:
+        print(f"after the viewer's first second, {len(steady_ratios)} rounds: median "
+              f"{statistics.median(steady_ratios):.3f}, range {min(steady_ratios):.3f} to {max(steady_ratios):.3f}")
 
 
 if __name__ == "__main__":
