@@ -19,8 +19,11 @@ start (lavapipe compiling its pipelines and drawing the first frames beside the 
 It comes from the progress lines' cumulative figures, the samples (spp times the pixels) and
 their wall-time rate, against the target's line.
 
+Two builds of the viewer (`--viewer A --viewer B`) take turns within each round (C A C B C ...),
+so that both meet the same phases of a noisy machine.
+
 Usage:
-  python3 bench/viewer_ratio.py --viewer target/release/pathlab-viewer \
+  python3 bench/viewer_ratio.py --viewer target/release/pathlab-viewer [--viewer OTHER] \
       --pathlab target/release/pathlab [--rounds 4] [--spp 256] [--scene S] [--timeout 120]
 """
 import argparse
@@ -89,7 +92,8 @@ def viewer_rate(viewer, scene, spp, timeout):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--viewer", required=True, help="the pathlab-viewer binary")
+    parser.add_argument("--viewer", required=True, action="append",
+                        help="the pathlab-viewer binary (twice: two builds in turn)")
     parser.add_argument("--pathlab", required=True, help="the pathlab binary")
     parser.add_argument("--rounds", type=int, default=4)
     parser.add_argument("--spp", type=int, default=256, help="samples per pixel of every run")
@@ -98,27 +102,35 @@ def main():
     args = parser.parse_args()
     if args.rounds < 1 or args.spp < 1:
         parser.error("--rounds and --spp must be at least 1")
+    if len(args.viewer) > 2:
+        parser.error("--viewer: one build, or two to compare")
     if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
         raise SystemExit("the viewer needs a display: start `Xvfb :99 &` and set DISPLAY=:99")
-    ratios, steady_ratios = [], []
+    ratios = {viewer: ([], []) for viewer in args.viewer}
     with tempfile.TemporaryDirectory() as folder:
         before = cli_rate(args.pathlab, args.scene, args.spp, folder)
         for round_index in range(args.rounds):
-            measured, steady = viewer_rate(args.viewer, args.scene, args.spp, args.timeout)
-            after = cli_rate(args.pathlab, args.scene, args.spp, folder)
-            ratios.append(2 * measured / (before + after))
-            line = (f"round {round_index + 1}: render {before:.3f}, viewer {measured:.3f}, render {after:.3f} "
-                    f"M samples/s: viewer / render {ratios[-1]:.3f}")
-            if steady is not None:
-                steady_ratios.append(2 * steady / (before + after))
-                line += f"; after the first second {steady:.3f} M samples/s, {steady_ratios[-1]:.3f}"
-            print(line, file=sys.stderr)
-            before = after
+            for viewer in args.viewer:
+                measured, steady = viewer_rate(viewer, args.scene, args.spp, args.timeout)
+                after = cli_rate(args.pathlab, args.scene, args.spp, folder)
+                whole, after_start = ratios[viewer]
+                whole.append(2 * measured / (before + after))
+                name = f" {viewer}" if len(args.viewer) > 1 else ""
+                line = (f"round {round_index + 1}{name}: render {before:.3f}, viewer {measured:.3f}, "
+                        f"render {after:.3f} M samples/s: viewer / render {whole[-1]:.3f}")
+                if steady is not None:
+                    after_start.append(2 * steady / (before + after))
+                    line += f"; after the first second {steady:.3f} M samples/s, {after_start[-1]:.3f}"
+                print(line, file=sys.stderr)
+                before = after
     print(f"{args.scene} at {args.spp} spp, {args.rounds} rounds of render, viewer, render")
-    print(f"viewer / render: median {statistics.median(ratios):.3f}, range {min(ratios):.3f} to {max(ratios):.3f}")
-    if steady_ratios:
-        print(f"after the viewer's first second, {len(steady_ratios)} rounds: median "
-              f"{statistics.median(steady_ratios):.3f}, range {min(steady_ratios):.3f} to {max(steady_ratios):.3f}")
+    for viewer, (whole, after_start) in ratios.items():
+        name = f"{viewer}: " if len(args.viewer) > 1 else ""
+        print(f"{name}viewer / render: median {statistics.median(whole):.3f}, "
+              f"range {min(whole):.3f} to {max(whole):.3f}")
+        if after_start:
+            print(f"{name}after the viewer's first second, {len(after_start)} rounds: median "
+                  f"{statistics.median(after_start):.3f}, range {min(after_start):.3f} to {max(after_start):.3f}")
 
 
 if __name__ == "__main__":
