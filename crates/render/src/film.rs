@@ -365,23 +365,33 @@ impl Film {
     /// estimated.
     #[must_use]
     pub fn estimated_rmse_interval(&self) -> Option<(f64, f64)> {
+        self.estimated_rmse_and_interval().1
+    }
+
+    /// [`Self::estimated_rmse`] and [`Self::estimated_rmse_interval`] from one sweep of the
+    /// pixels, for a caller that wants both (the viewer measures them after every pass).
+    #[must_use]
+    pub fn estimated_rmse_and_interval(&self) -> (Option<f64>, Option<(f64, f64)>) {
         if self.pixels.is_empty() {
-            return None;
+            return (Some(0.0), None);
         }
         let channels = 3.0 * self.pixels.len() as f64;
-        // One sweep for both sums: the first is `estimated_rmse`'s, term for term.
-        let (mut total, mut variance) = (0.0, 0.0);
+        // The first sum is `estimated_rmse`'s, term for term; the second needs four samples in
+        // every pixel.
+        let (mut total, mut variance, mut four_samples) = (0.0, 0.0, true);
         for index in 0..self.pixels.len() {
-            let stats = self.error_stats(index)?;
-            if stats.count < 4 {
-                return None;
-            }
+            let Some(stats) = self.error_stats(index) else { return (None, None) };
             total += stats.variance_of_mean().iter().sum::<f64>();
-            variance += stats.variance_of_error_estimate().iter().map(|variance| variance.sqrt()).sum::<f64>().powi(2);
+            four_samples &= stats.count >= 4;
+            if four_samples {
+                variance +=
+                    stats.variance_of_error_estimate().iter().map(|variance| variance.sqrt()).sum::<f64>().powi(2);
+            }
         }
         let mse = total / channels;
         let half_width = RMSE_INTERVAL_Z * variance.sqrt() / channels;
-        Some(((mse - half_width).max(0.0).sqrt(), (mse + half_width).sqrt()))
+        let interval = four_samples.then(|| ((mse - half_width).max(0.0).sqrt(), (mse + half_width).sqrt()));
+        (Some(mse.sqrt()), interval)
     }
 
     /// Forgets every sample (and the sampler's error estimate with them).
@@ -698,5 +708,34 @@ mod tests {
         let target = few.begin_pass(1, ErrorEstimate::SampleVariance);
         target.pixels[0].add(Rgb::splat(2.0), Rgb::ZERO);
         assert!(few.estimated_rmse_interval().is_some(), "four samples give an interval");
+    }
+
+    #[test]
+    fn the_combined_sweep_gives_estimated_rmse_bit_for_bit() {
+        // Pixels of 1 to 6 samples at every pass (sample variance), and replicas whose counts are
+        // equal or not: the combined sweep's RMSE is `estimated_rmse`'s, its `None`s included.
+        // (Its interval is `estimated_rmse_interval` itself, tested above.)
+        let mut stream = crate::sampler::SampleStream::new(5, 0, 0);
+        let (mut estimated, mut not_estimated) = (0, 0);
+        for error_estimate in [ErrorEstimate::SampleVariance, ErrorEstimate::Replicas(2), ErrorEstimate::NotEstimated] {
+            let mut film = Film::new(3, 2);
+            for _ in 0..6 {
+                let replicas = error_estimate.replica_count();
+                let target = film.begin_pass(1, error_estimate);
+                for (index, pixel) in target.pixels.iter_mut().enumerate() {
+                    let sample = Rgb::new(stream.next_1d(), 3.0 * stream.next_1d(), 0.25);
+                    pixel.add(sample, Rgb::ZERO);
+                    if replicas > 0 {
+                        target.replica_sums[index * replicas + pixel.count as usize % replicas].add(sample, Rgb::ZERO);
+                    }
+                }
+                let (rmse, _) = film.estimated_rmse_and_interval();
+                assert_eq!(rmse.map(f64::to_bits), film.estimated_rmse().map(f64::to_bits), "{error_estimate:?}");
+                estimated += usize::from(rmse.is_some());
+                not_estimated += usize::from(rmse.is_none());
+            }
+        }
+        assert!(estimated >= 6 && not_estimated >= 6, "{estimated} estimated, {not_estimated} not");
+        assert_eq!(Film::new(0, 0).estimated_rmse_and_interval(), (Some(0.0), None));
     }
 }

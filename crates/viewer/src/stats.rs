@@ -36,14 +36,15 @@ impl HalfStats {
     /// Measures `film`, rendered in `seconds` with `samples` paths and `rays` rays.
     #[must_use]
     pub fn measure(film: &Film, seconds: f64, samples: u64, rays: u64, reference: Option<&[[f32; 3]]>) -> Self {
+        let (estimated_rmse, estimated_rmse_interval) = film.estimated_rmse_and_interval();
         Self {
             spp: film.samples_per_pixel(),
             seconds,
             samples,
             rays,
-            estimated_rmse: film.estimated_rmse(),
+            estimated_rmse,
             error_estimate: film.error_estimate(),
-            estimated_rmse_interval: film.estimated_rmse_interval(),
+            estimated_rmse_interval,
             mean_relative_variance: mean_relative_variance(film),
             nonfinite: film.nonfinite_count(),
             true_rmse: reference.map(|reference| rmse_against(film, reference)),
