@@ -62,6 +62,12 @@ impl<Input: Clone + Default, Output: Clone + Default, const LANES: usize> LaneGr
         (&self.outputs[index / LANES], index % LANES)
     }
 
+    /// The inputs of the `index`-th item's group, and its lane there.
+    #[inline]
+    pub(crate) fn input(&self, index: usize) -> (&Input, usize) {
+        (&self.inputs[index / LANES], index % LANES)
+    }
+
     /// [`Self::output`], to be changed.
     #[inline]
     pub(crate) fn output_mut(&mut self, index: usize) -> (&mut Output, usize) {

@@ -37,6 +37,7 @@ pub mod integrator;
 pub mod integrator_choice;
 mod lane_groups;
 pub mod light;
+mod light_samples;
 pub mod material;
 pub mod metrics;
 pub mod mtl;

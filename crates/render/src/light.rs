@@ -157,7 +157,8 @@ impl Lights {
         self.emitters.iter().map(|emitter| f64::from(emitter.area)).sum()
     }
 
-    fn distribution(&self, pick: LightPick) -> Option<&Distribution1d> {
+    /// The distribution that picks a light (the emitters, then the environment) under `pick`.
+    pub(crate) fn distribution(&self, pick: LightPick) -> Option<&Distribution1d> {
         match pick {
             LightPick::Area => self.by_area.as_ref(),
             LightPick::Power => self.by_power.as_ref(),
@@ -202,7 +203,12 @@ impl Lights {
 
     /// [`Self::sample`] when it picked the environment, with probability `pick_probability`.
     #[inline(never)]
-    fn sample_environment(&self, reference: Vec3, pick_probability: f32, point_u: Vec2) -> Option<LightSample> {
+    pub(crate) fn sample_environment(
+        &self,
+        reference: Vec3,
+        pick_probability: f32,
+        point_u: Vec2,
+    ) -> Option<LightSample> {
         let sky = self.environment.as_ref()?.sample(point_u)?;
         let pdf = pick_probability * sky.pdf;
         let distance = 2.0 * self.scene_radius.max(1.0) + reference.length();

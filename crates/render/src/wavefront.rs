@@ -13,10 +13,12 @@
 //! What the stages change is the order of work: each stage runs one kind of code over up to
 //! [`BATCH`] paths, and finished paths leave the list of active ones after every bounce
 //! (compaction), so later stages touch only live paths. The closest-hit stage only traverses;
-//! the shading stage draws the continuations of flat-shaded diffuse vertices sixteen at a time in
-//! lanes (`diffuse_continuation.rs`); the shadow stage computes its segments sixteen at a time in
-//! lanes (`shadow_query.rs`) and then only tests occlusion; in a small scene, on a CPU with
-//! AVX-512, both test packets of sixteen rays at once (`ray_packet.rs`). The batch's storage is allocated once per thread and reused.
+//! the shading stage first draws every vertex's numbers and its light sample (sixteen at a time
+//! in lanes, `light_samples.rs`), then shades, drawing the continuations of flat-shaded diffuse
+//! vertices sixteen at a time in lanes (`diffuse_continuation.rs`); the shadow stage computes
+//! its segments sixteen at a time in lanes (`shadow_query.rs`) and then only tests occlusion; in
+//! a small scene, on a CPU with AVX-512, both test packets of sixteen rays at once
+//! (`ray_packet.rs`). The batch's storage is allocated once per thread and reused.
 
 use std::cell::RefCell;
 use std::ops::Range;
@@ -26,10 +28,12 @@ use glam::Vec3;
 use crate::bvh_traversal::RayQuery;
 use crate::diffuse_continuation::{DiffuseContinuations, DiffuseVertex};
 use crate::integrator::{emission_weight, Origin, PathSample};
+use crate::light::LightSample;
+use crate::light_samples::LightSamples;
 use crate::material::{BsdfSample, Material};
 use crate::offset::offset_ray_origin;
 use crate::render::RenderJob;
-use crate::sampler::PixelSample;
+use crate::sampler::{PixelSample, VertexSample};
 use crate::scene::{Scene, SurfaceHit};
 use crate::settings::RenderSettings;
 use crate::shading::ShadingFrame;
@@ -40,6 +44,9 @@ use crate::{max_channel, Rgb};
 /// Paths traced together: enough that a stage's loop runs long, few enough that the batch's
 /// state stays in the core's L2 cache.
 pub(crate) const BATCH: usize = 256;
+
+/// The entry of `Batch::light_sample_of` for a vertex that samples no light.
+const NO_LIGHT_SAMPLE: u32 = u32::MAX;
 
 /// One camera path in flight.
 #[derive(Clone, Copy, Debug)]
@@ -84,6 +91,15 @@ struct DiffuseBounce {
     lights_sampled: bool,
     /// The vertex's number for Russian roulette.
     roulette: f32,
+}
+
+/// What was drawn for a vertex before the shading loop: its numbers, and its light sample where
+/// it samples the lights and the sample exists.
+struct VertexDraws<'a> {
+    /// The vertex's numbers.
+    numbers: &'a VertexSample,
+    /// Its light sample.
+    light: Option<&'a LightSample>,
 }
 
 /// What shading a vertex did to its path.
@@ -139,6 +155,14 @@ struct Batch {
     active: Vec<u32>,
     /// The closest hit of each active path's ray, in the order of `active`.
     hits: Vec<Option<SurfaceHit>>,
+    /// The numbers of each active path's vertex, in the order of `active` (drawn where the
+    /// path has a vertex to shade).
+    vertex_samples: Vec<VertexSample>,
+    /// Where each active path's vertex samples the lights, the index of its sample in
+    /// `light_samples`; [`NO_LIGHT_SAMPLE`] elsewhere.
+    light_sample_of: Vec<u32>,
+    /// The light samples of the current bounce, drawn in lanes before the shading loop.
+    light_samples: LightSamples,
     /// What the shading stage queues: the current bounce's shadow rays, and the diffuse
     /// continuations it draws in lanes.
     queues: ShadingQueues,
@@ -195,6 +219,9 @@ impl Batch {
             paths: Vec::with_capacity(capacity),
             active: Vec::with_capacity(capacity),
             hits: Vec::with_capacity(capacity),
+            vertex_samples: Vec::with_capacity(capacity),
+            light_sample_of: Vec::with_capacity(capacity),
+            light_samples: LightSamples::with_capacity(capacity),
             queues: ShadingQueues::with_capacity(capacity),
             queries: Vec::with_capacity(capacity),
             shadow_query_rays: Vec::with_capacity(capacity),
@@ -256,6 +283,7 @@ impl Batch {
     /// light (queueing the shadow ray), draws the continuation (in lanes at diffuse vertices)
     /// and plays roulette; paths that end leave the active list.
     fn shade(&mut self, scene: &Scene, settings: &RenderSettings) {
+        self.sample_lights(scene, settings);
         self.queues.clear();
         let mut still_active = 0;
         for position in 0..self.active.len() {
@@ -266,7 +294,14 @@ impl Batch {
                     escape(scene, settings, path);
                     Shaded::Ends
                 }
-                Some(hit) => shade_vertex(scene, settings, slot, path, hit, &mut self.queues),
+                Some(hit) => {
+                    let light = match self.light_sample_of[position] {
+                        NO_LIGHT_SAMPLE => None,
+                        index => self.light_samples.sample(index as usize),
+                    };
+                    let drawn = VertexDraws { numbers: &self.vertex_samples[position], light: light.as_ref() };
+                    shade_vertex(scene, settings, slot, path, hit, &drawn, &mut self.queues)
+                }
             };
             match shaded {
                 // A diffuse vertex's path rejoins the list below, once its continuation is drawn.
@@ -291,6 +326,36 @@ impl Batch {
                 self.active.push(bounce.path);
             }
         }
+    }
+
+    /// The first part of the shading stage: draws the numbers of every active path's vertex
+    /// and, where the vertex samples the lights, queues its light sample; then draws the light
+    /// samples in lanes (`light_samples.rs`). The conditions are `trace_path`'s: a vertex below
+    /// the depth limit, whose material is not black, samples the lights unless it is a mirror.
+    fn sample_lights(&mut self, scene: &Scene, settings: &RenderSettings) {
+        self.vertex_samples.clear();
+        self.vertex_samples.resize(self.active.len(), VertexSample::default());
+        self.light_sample_of.clear();
+        self.light_sample_of.resize(self.active.len(), NO_LIGHT_SAMPLE);
+        self.light_samples.clear();
+        let samples_lights = settings.direct.samples_lights();
+        let mut queued = 0;
+        for (position, &slot) in self.active.iter().enumerate() {
+            let Some(hit) = &self.hits[position] else { continue };
+            let path = &self.paths[slot as usize];
+            if settings.max_depth != 0 && path.depth >= settings.max_depth {
+                continue;
+            }
+            let numbers = path.pixel_sample.vertex(path.depth);
+            self.vertex_samples[position] = numbers;
+            let material = &scene.surface_of(hit.triangle).material;
+            if samples_lights && !material.is_delta() && !material.is_black() {
+                self.light_samples.push(hit.point, numbers.light_pick, numbers.light_point);
+                self.light_sample_of[position] = queued;
+                queued += 1;
+            }
+        }
+        self.light_samples.draw(scene.lights(), settings.light_pick);
     }
 
     /// The shadow stage: adds each queued light sample whose shadow ray is unblocked.
@@ -335,15 +400,16 @@ fn escape(scene: &Scene, settings: &RenderSettings, path: &mut PathState) {
     }
 }
 
-/// One vertex of `trace_path`'s loop at `hit`, with the light sample's shadow ray queued
-/// instead of traced, and the continuation of a flat-shaded Lambertian vertex queued for the
-/// lanes.
+/// One vertex of `trace_path`'s loop at `hit`, with its numbers and light sample `drawn`
+/// beforehand, the light sample's shadow ray queued instead of traced, and the continuation of a
+/// flat-shaded Lambertian vertex queued for the lanes.
 fn shade_vertex(
     scene: &Scene,
     settings: &RenderSettings,
     slot: u32,
     path: &mut PathState,
     hit: &SurfaceHit,
+    drawn: &VertexDraws<'_>,
     queues: &mut ShadingQueues,
 ) -> Shaded {
     let lights = scene.lights();
@@ -364,10 +430,10 @@ fn shade_vertex(
     }
     let frame = ShadingFrame::new(hit, wo, settings.normals);
     let lights_sampled = settings.direct.samples_lights() && !material.is_delta();
-    let u = path.pixel_sample.vertex(path.depth);
+    let u = drawn.numbers;
 
     if lights_sampled {
-        if let Some(light) = lights.sample(settings.light_pick, hit.point, u.light_pick, u.light_point) {
+        if let Some(light) = drawn.light {
             let (brdf, cos_surface) = frame.scattering(material, wo, light.wi);
             if cos_surface > 0.0 && brdf != Rgb::ZERO {
                 path.sample.rays += 1;
@@ -379,7 +445,7 @@ fn shade_vertex(
                     _ => 1.0,
                 };
                 let contribution = path.throughput * brdf * light.radiance * (cos_surface * weight / light.pdf);
-                queues.shadow_queries.push(hit, &light);
+                queues.shadow_queries.push(hit, light);
                 queues.shadow_rays.push(ShadowRay { path: slot, contribution });
             }
         }

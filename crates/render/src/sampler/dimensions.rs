@@ -43,7 +43,7 @@ pub struct CameraSample {
 }
 
 /// The numbers of one path vertex, one field per decision (pbrt-v4's named sample records).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct VertexSample {
     /// Picks the emitter of light sampling.
     pub light_pick: f32,
