@@ -377,10 +377,11 @@ pub(crate) fn occluded(triangles: &[TriangleVertices], queries: &[RayQuery], occ
         }
         let verdict = lanes.test(triangle, &limit, &limit);
         for lane in 0..PACKET_LANES {
-            // The limit is written whole, as a minimum (a limit is at least -1), not by an `if`,
-            // of which LLVM makes a masked store: the next triangle's filter loads the limit,
-            // and a load waits for a masked store to reach the cache rather than take its value
-            // (`docs/performance.md`: 1.6 times as fast on rays that are mostly blocked).
+            // A blocked lane's limit becomes -1 (a limit is at least -1), which no distance
+            // passes. LLVM compiles this minimum to a masked store, as it would an `if`; a load
+            // waits for a masked store to reach the cache rather than take its value, but this
+            // one runs only for triangles that pass the cheap filter above, so the next
+            // triangle's load of the limit seldom waits for it (`docs/performance.md`).
             blocked[lane] |= verdict.accepted[lane];
             limit[lane] = smaller(limit[lane], if verdict.accepted[lane] { -1.0 } else { f32::INFINITY });
         }
