@@ -167,9 +167,10 @@ impl Lights {
 
     /// Draws a point on a light for shading point `reference`; `None` when there are no lights
     /// or the point faces away from `reference`.
-    // Inlined into the integrators, which read the sample as soon as it is made: returned
-    // through memory, its fields were loaded back before their stores had left the core. The
-    // sky's part, rarely taken, stays a call (`sample_environment`).
+    // Inlined into the reference integrator, which reads the sample as soon as it is made:
+    // returned through memory, its fields were loaded back before their stores had left the
+    // core. The sky's part, rarely taken, stays a call (`sample_environment`). The wavefront
+    // draws the same samples in lanes (`light_samples.rs`).
     #[inline(always)]
     #[must_use]
     pub fn sample(&self, pick: LightPick, reference: Vec3, pick_u: f32, point_u: Vec2) -> Option<LightSample> {
