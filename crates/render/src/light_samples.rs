@@ -58,9 +58,7 @@ impl LightSamples {
     #[inline]
     pub(crate) fn push(&mut self, reference: Vec3, pick_u: f32, point_u: Vec2) {
         self.groups.push(|lanes, lane| {
-            for (axis, value) in reference.to_array().into_iter().enumerate() {
-                lanes.reference[axis][lane] = value;
-            }
+            set_vector(&mut lanes.reference, lane, reference);
             lanes.pick_u[lane] = pick_u;
             lanes.point_u[0][lane] = point_u.x;
             lanes.point_u[1][lane] = point_u.y;
@@ -92,7 +90,8 @@ impl LightSamples {
     fn sample_environment(&mut self, lights: &Lights) {
         for index in 0..self.groups.len() {
             let (points, lane) = self.groups.input(index);
-            let (reference, point_u) = (points.reference(lane), points.point_u(lane));
+            let reference = vector_in(&points.reference, lane);
+            let point_u = Vec2::new(points.point_u[0][lane], points.point_u[1][lane]);
             let (samples, lane) = self.groups.output_mut(index);
             if samples.environment[lane] {
                 let sample = lights.sample_environment(reference, samples.pick_probability[lane], point_u);
@@ -119,18 +118,6 @@ struct PointLanes {
     pick_u: [f32; LIGHT_LANES],
     /// The numbers that place the point on it.
     point_u: [[f32; LIGHT_LANES]; 2],
-}
-
-impl PointLanes {
-    /// Lane `lane`'s shading point.
-    fn reference(&self, lane: usize) -> Vec3 {
-        Vec3::new(self.reference[0][lane], self.reference[1][lane], self.reference[2][lane])
-    }
-
-    /// Lane `lane`'s numbers for the point on the light.
-    fn point_u(&self, lane: usize) -> Vec2 {
-        Vec2::new(self.point_u[0][lane], self.point_u[1][lane])
-    }
 }
 
 /// Sixteen light samples, coordinate by coordinate: the fields of [`LightSample`].
@@ -160,7 +147,7 @@ impl SampleLanes {
     /// Lane `lane`'s sample, or `None` where its density is zero.
     #[inline]
     fn sample(&self, lane: usize) -> Option<LightSample> {
-        let vector = |lanes: &[[f32; LIGHT_LANES]; 3]| Vec3::new(lanes[0][lane], lanes[1][lane], lanes[2][lane]);
+        let vector = |lanes| vector_in(lanes, lane);
         let pdf = self.pdf[lane];
         (pdf > 0.0).then(|| LightSample {
             point: vector(&self.point),
@@ -179,13 +166,11 @@ impl SampleLanes {
             self.pdf[lane] = 0.0;
             return;
         };
-        let vectors = [sample.point, sample.point_error, sample.normal, sample.radiance, sample.wi];
-        let lanes = [&mut self.point, &mut self.point_error, &mut self.normal, &mut self.radiance, &mut self.wi];
-        for (lanes, vector) in lanes.into_iter().zip(vectors) {
-            for (axis, value) in vector.to_array().into_iter().enumerate() {
-                lanes[axis][lane] = value;
-            }
-        }
+        set_vector(&mut self.point, lane, sample.point);
+        set_vector(&mut self.point_error, lane, sample.point_error);
+        set_vector(&mut self.normal, lane, sample.normal);
+        set_vector(&mut self.radiance, lane, sample.radiance);
+        set_vector(&mut self.wi, lane, sample.wi);
         self.distance[lane] = sample.distance;
         self.pdf[lane] = sample.pdf;
     }
@@ -213,20 +198,16 @@ fn draw_light_samples(
     let mut area = [0.0f32; LIGHT_LANES];
     for lane in 0..LIGHT_LANES {
         let emitter = &emitters[(picked[lane] as usize).min(last_emitter)];
-        for (vertex, lanes) in emitter.vertices.iter().zip(&mut vertices) {
-            for axis in 0..3 {
-                lanes[axis][lane] = vertex[axis];
-            }
+        for (&vertex, lanes) in emitter.vertices.iter().zip(&mut vertices) {
+            set_vector(lanes, lane, vertex);
         }
-        for axis in 0..3 {
-            samples.normal[axis][lane] = emitter.normal[axis];
-            samples.radiance[axis][lane] = emitter.radiance[axis];
-        }
+        set_vector(&mut samples.normal, lane, emitter.normal);
+        set_vector(&mut samples.radiance, lane, emitter.radiance);
         area[lane] = emitter.area;
         samples.environment[lane] = picked[lane] as usize > last_emitter;
     }
     for lane in 0..LIGHT_LANES {
-        let at = |lanes: &[[f32; LIGHT_LANES]; 3]| Vec3::new(lanes[0][lane], lanes[1][lane], lanes[2][lane]);
+        let at = |lanes| vector_in(lanes, lane);
         let point_u = Vec2::new(points.point_u[0][lane], points.point_u[1][lane]);
         // `Lights::sample`'s operations, in its order.
         let triangle = [at(&vertices[0]), at(&vertices[1]), at(&vertices[2])];
@@ -240,11 +221,23 @@ fn draw_light_samples(
         let valid = !samples.environment[lane] & (distance > 0.0) & (cos_light > 0.0) & (pdf > 0.0) & pdf.is_finite();
         samples.pdf[lane] = if valid { pdf } else { 0.0 };
         samples.distance[lane] = distance;
-        for axis in 0..3 {
-            samples.point[axis][lane] = point[axis];
-            samples.point_error[axis][lane] = point_error[axis];
-            samples.wi[axis][lane] = wi[axis];
-        }
+        set_vector(&mut samples.point, lane, point);
+        set_vector(&mut samples.point_error, lane, point_error);
+        set_vector(&mut samples.wi, lane, wi);
+    }
+}
+
+/// Lane `lane` of three coordinates' lanes, as a vector.
+#[inline(always)]
+fn vector_in(lanes: &[[f32; LIGHT_LANES]; 3], lane: usize) -> Vec3 {
+    Vec3::new(lanes[0][lane], lanes[1][lane], lanes[2][lane])
+}
+
+/// Writes `vector` into lane `lane` of three coordinates' lanes.
+#[inline(always)]
+fn set_vector(lanes: &mut [[f32; LIGHT_LANES]; 3], lane: usize, vector: Vec3) {
+    for (coordinate, value) in lanes.iter_mut().zip(vector.to_array()) {
+        coordinate[lane] = value;
     }
 }
 
