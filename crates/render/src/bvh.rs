@@ -13,7 +13,7 @@ use obvhs::triangle::Triangle;
 pub use obvhs::BvhBuildParams;
 
 use crate::bvh_traversal::{self, PendingChild, RayQuery};
-use crate::ray_packet::{self, PacketHit, PACKET_LANES, PACKET_SCENE_TRIANGLES};
+use crate::ray_packet::{self, PacketHit, PacketLeaves, PACKET_LANES, PACKET_SCENE_TRIANGLES};
 use crate::triangle::{TriangleHit, TriangleVertices};
 use crate::wide_node::{self, WideNode};
 
@@ -29,6 +29,9 @@ pub struct Bvh {
     stack_size: usize,
     /// Whether queries of many rays go by packets ([`Self::takes_packets`]).
     takes_packets: bool,
+    /// The tree's leaves in slot order, for the packets: in a scene of at most
+    /// [`PACKET_SCENE_TRIANGLES`] triangles, else empty.
+    packet_leaves: PacketLeaves,
 }
 
 /// The closest hit of a ray: which triangle, where on it, and how far.
@@ -67,8 +70,18 @@ impl Bvh {
             .collect();
         let (nodes, depth) = wide_node::wide_nodes(&cwbvh, &ordered_triangles);
         let stack_size = bvh_traversal::stack_size(depth);
-        let takes_packets = ordered_triangles.len() <= PACKET_SCENE_TRIANGLES && ray_packet::packets_pay();
-        Self { nodes, ordered_triangles, triangle_ids: cwbvh.primitive_indices, stack_size, takes_packets }
+        let small = ordered_triangles.len() <= PACKET_SCENE_TRIANGLES;
+        let takes_packets = small && ray_packet::packets_pay();
+        let packet_leaves =
+            if small { PacketLeaves::new(&nodes, ordered_triangles.len()) } else { PacketLeaves::default() };
+        Self {
+            nodes,
+            ordered_triangles,
+            triangle_ids: cwbvh.primitive_indices,
+            stack_size,
+            takes_packets,
+            packet_leaves,
+        }
     }
 
     /// The closest hit along `origin + t direction` for t in (0, `t_max`).
@@ -109,12 +122,13 @@ impl Bvh {
         }
     }
 
-    /// [`Self::closest_hits`] by packets, on any scene and CPU.
+    /// [`Self::closest_hits`] by packets, on any CPU, in a scene of at most
+    /// [`PACKET_SCENE_TRIANGLES`] triangles.
     pub(crate) fn closest_hits_by_packets(&self, queries: &[RayQuery], mut found: impl FnMut(Option<BvhHit>)) {
         let mut packet_hits: [PacketHit; PACKET_LANES] = [None; PACKET_LANES];
         for packet in queries.chunks(PACKET_LANES) {
             let packet_hits = &mut packet_hits[..packet.len()];
-            ray_packet::closest_hits(&self.ordered_triangles, packet, packet_hits);
+            ray_packet::closest_hits(&self.ordered_triangles, &self.packet_leaves, packet, packet_hits);
             for &packet_hit in packet_hits.iter() {
                 found(packet_hit.map(|(slot, hit)| BvhHit { triangle: self.triangle_ids[slot], hit }));
             }
@@ -133,16 +147,23 @@ impl Bvh {
         }
     }
 
-    /// [`Self::occluded_rays`] by packets, on any scene and CPU.
+    /// [`Self::occluded_rays`] by packets, on any CPU, in a scene of at most
+    /// [`PACKET_SCENE_TRIANGLES`] triangles.
     pub(crate) fn occluded_rays_by_packets(&self, queries: &[RayQuery], mut found: impl FnMut(usize, bool)) {
         let mut packet_occluded = [false; PACKET_LANES];
         for (packet_index, packet) in queries.chunks(PACKET_LANES).enumerate() {
             let packet_occluded = &mut packet_occluded[..packet.len()];
-            ray_packet::occluded(&self.ordered_triangles, packet, packet_occluded);
+            ray_packet::occluded(&self.ordered_triangles, &self.packet_leaves, packet, packet_occluded);
             for (lane, &occluded) in packet_occluded.iter().enumerate() {
                 found(packet_index * PACKET_LANES + lane, occluded);
             }
         }
+    }
+
+    /// The tree's leaves as the packets read them.
+    #[cfg(test)]
+    pub(crate) fn packet_leaves(&self) -> &PacketLeaves {
+        &self.packet_leaves
     }
 
     /// The triangles in the order of the tree's leaves.

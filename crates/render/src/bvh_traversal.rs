@@ -51,7 +51,7 @@ use crate::wide_node::WideNode;
 /// factor 1 + 4 gamma(3), about 1 + 12 u, the exit keeps (1 + 12 u)(1 - 4 u), about 1 + 8 u,
 /// above the entry's 1 + 3 u: a box that the ray truly enters at or before it leaves (or before
 /// the closest hit, which is widened by the same factor) is never culled.
-const SLAB_WIDENING: f32 = 1.0 + 4.0 * gamma(3);
+pub(crate) const SLAB_WIDENING: f32 = 1.0 + 4.0 * gamma(3);
 
 /// What a query asks about: the segment `origin + t direction` for t in (0, `t_max`). The
 /// traversals prepare it for the slab and triangle tests themselves, so that the preparation is
@@ -68,8 +68,9 @@ pub(crate) struct RayQuery {
 
 /// A ray prepared for the slab test: origin, inverse direction, and which axes it travels down.
 #[derive(Clone, Copy, Debug)]
-struct SlabRay {
-    origin: [f32; 3],
+pub(crate) struct SlabRay {
+    /// Where the ray starts.
+    pub(crate) origin: [f32; 3],
     /// 1 / d per axis, infinite where d is 0 (or below about 3e-39). A ray parallel to an axis
     /// whose origin lies on a box's plane across it then has the distance 0 * inf = NaN to that
     /// plane: it never crosses the plane, and the box must be kept. `larger` and `smaller` (and
@@ -78,13 +79,13 @@ struct SlabRay {
     /// drops out (with the distance it was paired with, which can only move the entry earlier and
     /// the exit later, keeping the box). A finite stand-in for the infinity would make that
     /// distance 0, and cull the box wherever another axis's entry is positive.
-    inverse: [f32; 3],
+    pub(crate) inverse: [f32; 3],
     /// The inverse times `SLAB_WIDENING`, for exits.
-    inverse_far: [f32; 3],
+    pub(crate) inverse_far: [f32; 3],
     /// Where the inverse is negative, so that a box is entered through its largest coordinate
     /// (taken from the inverse, not from d < 0, so that a component -0 counts as negative on both
     /// sides: obvhs's ray disagreed there and missed every box).
-    negative: [bool; 3],
+    pub(crate) negative: [bool; 3],
     /// The end of the ray's interval (0, t_max).
     t_max: f32,
 }

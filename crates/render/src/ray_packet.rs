@@ -1,10 +1,18 @@
-//! Packets of rays tested together against every triangle of a small scene, SIMD across rays,
+//! Packets of rays tested together against the triangles of a small scene, SIMD across rays,
 //! as Embree's packet kernels test sixteen rays at once.
 //!
 //! One ray's traversal of a small tree spends most of its time choosing where to go next; a
 //! packet's lanes instead run the watertight test (edge functions, their signs, the determinant
 //! and the distance) for sixteen rays at once against each triangle in turn, and every hit is
 //! the one the scalar test, [`TriangleVertices::intersect`], would report:
+//! - First the packet tests the box of every leaf of the tree in its lanes, with the tree's own
+//!   conservative slab test and each ray's t_max, and then tests only the triangles of leaves
+//!   that some ray meets, and only in the lanes of those rays. A ray misses most leaves of a
+//!   room: it starts on one wall and leaves the others behind it. The triangles the box of their
+//!   leaf excludes are ones the tree would not test either, so a lane's answer is the tree's.
+//!   All boxes are tested before any triangle, and the triangles left gathered without a
+//!   branch: the boxes then wait for no triangle's result, and no mispredicted branch per leaf
+//!   costs what skipping it saves.
 //! - The lanes compute the scalar test's operations in the scalar test's order, so their edge
 //!   functions and distance are bit for bit the scalar ones.
 //! - Most lanes the lanes decide alone: where no edge function is zero and the distance is clear
@@ -28,8 +36,9 @@
 
 use multiversion::multiversion;
 
-use crate::bvh_traversal::RayQuery;
+use crate::bvh_traversal::{RayQuery, SlabRay, SLAB_WIDENING};
 use crate::triangle::{dominant_axis, larger, shear, smaller, ShearedRay, TriangleHit, TriangleVertices};
+use crate::wide_node::WideNode;
 
 /// Rays per packet: one AVX-512 register of floats, two of AVX.
 pub(crate) const PACKET_LANES: usize = 16;
@@ -64,7 +73,48 @@ pub(crate) const PACKET_SCENE_TRIANGLES: usize = 128;
 /// where it is hit, or `None`.
 pub(crate) type PacketHit = Option<(usize, TriangleHit)>;
 
-/// The rays of one packet as lanes: origin, axes and shear of each ray's watertight test.
+/// The tree's leaves as the packets read them: the box of each leaf, and which leaf holds each
+/// slot. A packet tests a triangle only in the lanes whose rays meet its leaf's box, and skips it
+/// where none does.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct PacketLeaves {
+    /// Each leaf's box: `[0]` the smallest coordinates of its triangles, `[1]` the largest.
+    boxes: Vec<[[f32; 3]; 2]>,
+    /// The index in `boxes` of the leaf of each slot (a scene of packets has at most
+    /// [`PACKET_SCENE_TRIANGLES`] triangles, so as many leaves).
+    leaf_of_slot: Vec<u8>,
+}
+
+impl PacketLeaves {
+    /// The leaves of the tree `nodes` (the root first) over `slots` triangles, in slot order; at
+    /// most [`PACKET_SCENE_TRIANGLES`] slots.
+    pub(crate) fn new(nodes: &[WideNode], slots: usize) -> Self {
+        debug_assert!(slots <= PACKET_SCENE_TRIANGLES);
+        let mut leaves = Vec::new();
+        let mut unvisited = if nodes.is_empty() { Vec::new() } else { vec![0] };
+        while let Some(index) = unvisited.pop() {
+            let node: &WideNode = &nodes[index];
+            for lane in (0..8).filter(|lane| node.occupied & (1 << lane) != 0) {
+                if node.inner & (1 << lane) != 0 {
+                    unvisited.push(node.child[lane] as usize);
+                } else {
+                    let corner = |side: usize| [0, 1, 2].map(|axis| node.bounds[side][axis][lane]);
+                    let first = node.child[lane] as usize;
+                    leaves.push(([corner(0), corner(1)], first..first + usize::from(node.triangles[lane])));
+                }
+            }
+        }
+        leaves.sort_unstable_by_key(|(_, slots)| slots.start);
+        let mut leaf_of_slot = vec![0; slots];
+        for (leaf, (_, leaf_slots)) in leaves.iter().enumerate() {
+            leaf_of_slot[leaf_slots.clone()].fill(leaf as u8);
+        }
+        Self { boxes: leaves.into_iter().map(|(bounds, _)| bounds).collect(), leaf_of_slot }
+    }
+}
+
+/// The rays of one packet as lanes: origin, axes and shear of each ray's watertight test, and
+/// each ray's slab test (the tree's, [`SlabRay`]).
 struct Lanes {
     /// The origin along the axes that each ray's shear maps to x, y and z.
     origin: [[f32; PACKET_LANES]; 3],
@@ -72,6 +122,14 @@ struct Lanes {
     shear: [[f32; PACKET_LANES]; 3],
     /// Each ray's dominant axis (`ShearedRay::axes`'s last).
     axis_z: [u8; PACKET_LANES],
+    /// Each ray's origin, along the scene's axes, for the slab test.
+    slab_origin: [[f32; PACKET_LANES]; 3],
+    /// Each ray's inverse direction (`SlabRay::inverse`).
+    inverse: [[f32; PACKET_LANES]; 3],
+    /// The same widened for exits (`SlabRay::inverse_far`).
+    inverse_far: [[f32; PACKET_LANES]; 3],
+    /// Where each inverse is negative (`SlabRay::negative`).
+    negative: [[bool; PACKET_LANES]; 3],
 }
 
 impl Lanes {
@@ -90,8 +148,23 @@ impl Lanes {
                 direction[axis][lane] = query.direction[axis];
             }
         }
-        let mut lanes =
-            Self { origin: [[0.0; PACKET_LANES]; 3], shear: [[0.0; PACKET_LANES]; 3], axis_z: [2; PACKET_LANES] };
+        let mut lanes = Self {
+            origin: [[0.0; PACKET_LANES]; 3],
+            shear: [[0.0; PACKET_LANES]; 3],
+            axis_z: [2; PACKET_LANES],
+            slab_origin: origin,
+            inverse: [[0.0; PACKET_LANES]; 3],
+            inverse_far: [[0.0; PACKET_LANES]; 3],
+            negative: [[false; PACKET_LANES]; 3],
+        };
+        for lane in 0..PACKET_LANES {
+            let slab = SlabRay::from(&queries[lane.min(queries.len() - 1)]);
+            for axis in 0..3 {
+                lanes.inverse[axis][lane] = slab.inverse[axis];
+                lanes.inverse_far[axis][lane] = slab.inverse_far[axis];
+                lanes.negative[axis][lane] = slab.negative[axis];
+            }
+        }
         for lane in 0..PACKET_LANES {
             let components =
                 |vectors: &[[f32; PACKET_LANES]; 3]| [vectors[0][lane], vectors[1][lane], vectors[2][lane]];
@@ -107,6 +180,54 @@ impl Lanes {
             lanes.axis_z[lane] = axis_z;
         }
         lanes
+    }
+
+    /// The lanes whose rays meet `leaf`'s box before their `bound`: the tree's node test
+    /// (`PortableNodeTest` of `bvh_traversal.rs`), its operations in its order, so that a lane
+    /// keeps the leaf exactly where the tree would keep it with the same bound.
+    #[inline(always)]
+    fn in_box(&self, leaf_box: &[[f32; 3]; 2], bound: &[f32; PACKET_LANES]) -> [bool; PACKET_LANES] {
+        let mut in_box = [false; PACKET_LANES];
+        for (lane, inside) in in_box.iter_mut().enumerate() {
+            let distance = |axis: usize, exit: bool| {
+                // A ray enters through the largest coordinate along an axis it travels down. A
+                // select, where indexing the bounds by the sign would compile to a gather.
+                let (low, high) = (leaf_box[0][axis], leaf_box[1][axis]);
+                let plane = if self.negative[axis][lane] != exit { high } else { low };
+                let inverse = if exit { self.inverse_far[axis][lane] } else { self.inverse[axis][lane] };
+                (plane - self.slab_origin[axis][lane]) * inverse
+            };
+            let t_near = larger(larger(distance(0, false), distance(1, false)), larger(distance(2, false), 0.0));
+            let t_far = smaller(
+                smaller(distance(0, true), distance(1, true)),
+                smaller(distance(2, true), bound[lane] * SLAB_WIDENING),
+            );
+            *inside = t_near <= t_far;
+        }
+        in_box
+    }
+
+    /// The slots whose leaf's box some used lane meets before its `bound` ([`Self::in_box`]),
+    /// in slot order, each with the bits of those lanes. Computed for every box before any
+    /// triangle is tested, so that the boxes depend on nothing the triangle tests write, and
+    /// gathered without a branch: a leaf skipped by a branch of its own mispredicted about as
+    /// often as it saved a test.
+    #[inline(always)]
+    fn triangles_to_test(&self, leaves: &PacketLeaves, bound: &[f32; PACKET_LANES], used: u32) -> TrianglesToTest {
+        let mut boxes_met = [0u16; PACKET_SCENE_TRIANGLES];
+        for (bits, leaf_box) in boxes_met.iter_mut().zip(&leaves.boxes) {
+            *bits = (lane_bits_without_branch(&self.in_box(leaf_box, bound)) & used) as u16;
+        }
+        let mut to_test =
+            TrianglesToTest { slots: [0; PACKET_SCENE_TRIANGLES], lanes: [0; PACKET_SCENE_TRIANGLES], count: 0 };
+        for (slot, &leaf) in leaves.leaf_of_slot.iter().enumerate() {
+            let lanes = boxes_met[usize::from(leaf)];
+            // Written in any case, kept only where some lane meets the box.
+            to_test.slots[to_test.count] = slot as u8;
+            to_test.lanes[to_test.count] = lanes;
+            to_test.count += usize::from(lanes != 0);
+        }
+        to_test
     }
 
     /// Lane `lane`'s ray for the scalar test; `query` is the lane's own.
@@ -154,6 +275,7 @@ impl Lanes {
     fn test(
         &self,
         triangle: &TriangleVertices,
+        in_box: &[bool; PACKET_LANES],
         bound: &[f32; PACKET_LANES],
         limit: &[f32; PACKET_LANES],
     ) -> TriangleVerdict {
@@ -167,8 +289,9 @@ impl Lanes {
         for lane in 0..PACKET_LANES {
             let test = self.lane_test(lane, triangle);
             let decided = !test.any_zero & test.clear_of_zero;
-            verdict.accepted[lane] = decided & test.hits & (test.distance < bound[lane]);
-            verdict.undecided[lane] = test.any_zero | (!decided & test.hits & (test.distance < limit[lane]));
+            verdict.accepted[lane] = in_box[lane] & decided & test.hits & (test.distance < bound[lane]);
+            verdict.undecided[lane] =
+                in_box[lane] & (test.any_zero | (!decided & test.hits & (test.distance < limit[lane])));
             for (functions, value) in verdict.edge_functions.iter_mut().zip(test.edge_functions) {
                 functions[lane] = value;
             }
@@ -182,12 +305,12 @@ impl Lanes {
     /// of [`Self::test`] that needs no bound on the rounding, cheaper for queries that mostly
     /// meet nothing (occlusion), where the rest is asked only when some lane passes.
     #[inline(always)]
-    fn may_hit(&self, triangle: &TriangleVertices, limit: &[f32; PACKET_LANES]) -> u32 {
+    fn may_hit(&self, triangle: &TriangleVertices, in_box: &[bool; PACKET_LANES], limit: &[f32; PACKET_LANES]) -> u32 {
         // A plain loop: `array::from_fn` is not inlined, and stays compiled for the baseline.
         let mut may_hit = [false; PACKET_LANES];
         for (lane, passes) in may_hit.iter_mut().enumerate() {
             let test = self.lane_test(lane, triangle);
-            *passes = test.any_zero | (test.hits & (test.distance < limit[lane]));
+            *passes = in_box[lane] & (test.any_zero | (test.hits & (test.distance < limit[lane])));
         }
         lane_bits(&may_hit)
     }
@@ -218,6 +341,16 @@ impl Lanes {
     fn distances(&self, triangle: &TriangleVertices) -> [f32; PACKET_LANES] {
         std::array::from_fn(|lane| self.lane_test(lane, triangle).distance)
     }
+}
+
+/// The triangles a packet tests ([`Lanes::triangles_to_test`]).
+struct TrianglesToTest {
+    /// Their slots, in slot order.
+    slots: [u8; PACKET_SCENE_TRIANGLES],
+    /// The bits of the lanes that test each.
+    lanes: [u16; PACKET_SCENE_TRIANGLES],
+    /// How many there are.
+    count: usize,
 }
 
 /// One lane's watertight test of one triangle, in f32 ([`Lanes::lane_test`]).
@@ -265,8 +398,38 @@ fn lane_bits(lanes: &[bool; PACKET_LANES]) -> u32 {
     if low | high == 0 {
         return 0;
     }
+    gather_bits(low, high)
+}
+
+/// [`lane_bits`] without its early answer for no lane, for loops where that branch would
+/// mispredict.
+#[inline(always)]
+fn lane_bits_without_branch(lanes: &[bool; PACKET_LANES]) -> u32 {
+    let bytes = lanes.map(u8::from);
+    let [low, high] = [0, 8].map(|start| {
+        let mut word = [0; 8];
+        word.copy_from_slice(&bytes[start..start + 8]);
+        u64::from_le_bytes(word)
+    });
+    gather_bits(low, high)
+}
+
+/// The lane bits of the bytes (0 or 1) of lanes 0 to 7 in `low` and 8 to 15 in `high`: a
+/// multiplication gathers each word's eight low bits into its top byte.
+#[inline(always)]
+fn gather_bits(low: u64, high: u64) -> u32 {
     let gather = |word: u64| (word.wrapping_mul(0x0102_0408_1020_4080) >> 56) as u32;
     gather(low) | gather(high) << 8
+}
+
+/// The lanes whose bits are set in `bits`.
+#[inline(always)]
+fn lanes_of(bits: u16) -> [bool; PACKET_LANES] {
+    let mut lanes = [false; PACKET_LANES];
+    for (lane, set) in lanes.iter_mut().enumerate() {
+        *set = (bits >> lane) & 1 != 0;
+    }
+    lanes
 }
 
 /// The next float above a positive finite `value`: [`f32::next_up`] without its checks for
@@ -289,12 +452,17 @@ fn along_axes(axis_z: u8) -> impl Fn([f32; 3]) -> [f32; 3] {
 }
 
 /// The closest hit in (0, `t_max`) of each of `queries` (at most [`PACKET_LANES`]) among
-/// `triangles`, into `hits[i]`.
+/// `triangles`, whose tree has the leaves `leaves`, into `hits[i]`.
 #[multiversion(targets(
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2"
 ))]
-pub(crate) fn closest_hits(triangles: &[TriangleVertices], queries: &[RayQuery], hits: &mut [PacketHit]) {
+pub(crate) fn closest_hits(
+    triangles: &[TriangleVertices],
+    leaves: &PacketLeaves,
+    queries: &[RayQuery],
+    hits: &mut [PacketHit],
+) {
     let count = queries.len();
     debug_assert!(count <= PACKET_LANES && hits.len() == count);
     let lanes = Lanes::new(queries);
@@ -313,8 +481,11 @@ pub(crate) fn closest_hits(triangles: &[TriangleVertices], queries: &[RayQuery],
     let mut closest_slot = [u32::MAX; PACKET_LANES];
     let mut closest_edge_functions = [[0.0f32; PACKET_LANES]; 3];
     let mut closest_determinant = [1.0f32; PACKET_LANES];
-    for (slot, triangle) in triangles.iter().enumerate() {
-        let verdict = lanes.test(triangle, &bound, &limit);
+    let to_test = lanes.triangles_to_test(leaves, &bound, used);
+    for (&slot, &lanes_in_box) in to_test.slots[..to_test.count].iter().zip(&to_test.lanes) {
+        let (slot, in_box) = (usize::from(slot), lanes_of(lanes_in_box));
+        let triangle = &triangles[slot];
+        let verdict = lanes.test(triangle, &in_box, &bound, &limit);
         for lane in 0..PACKET_LANES {
             if verdict.accepted[lane] {
                 bound[lane] = verdict.distance[lane];
@@ -330,7 +501,9 @@ pub(crate) fn closest_hits(triangles: &[TriangleVertices], queries: &[RayQuery],
         while undecided != 0 {
             let lane = undecided.trailing_zeros() as usize;
             undecided &= undecided - 1;
-            let Some(hit) = triangle.intersect(&lanes.sheared_ray(lane, &queries[lane]), limit[lane]) else { continue };
+            let Some(hit) = triangle.intersect(&lanes.sheared_ray(lane, &queries[lane]), limit[lane]) else {
+                continue;
+            };
             // As close as the closest so far: the lower slot, met first here, keeps it.
             if hit.t < bound[lane] {
                 bound[lane] = hit.t;
@@ -343,23 +516,35 @@ pub(crate) fn closest_hits(triangles: &[TriangleVertices], queries: &[RayQuery],
             }
         }
     }
+    // The scalar test's record: the barycentrics, the edge functions times the determinant's
+    // inverse, computed in lanes.
+    let mut barycentrics = [[0.0f32; PACKET_LANES]; 3];
+    for lane in 0..PACKET_LANES {
+        let inverse = 1.0 / closest_determinant[lane];
+        for (barycentric, functions) in barycentrics.iter_mut().zip(&closest_edge_functions) {
+            barycentric[lane] = functions[lane] * inverse;
+        }
+    }
     for (lane, hit) in hits.iter_mut().enumerate() {
         *hit = (closest_slot[lane] != u32::MAX).then(|| {
-            // The scalar test's record: the barycentrics times the determinant's inverse.
-            let inverse = 1.0 / closest_determinant[lane];
-            let [u, v, w] = closest_edge_functions.map(|functions| functions[lane] * inverse);
-            (closest_slot[lane] as usize, TriangleHit { t: bound[lane], barycentric: glam::Vec3::new(u, v, w) })
+            let barycentric = glam::Vec3::new(barycentrics[0][lane], barycentrics[1][lane], barycentrics[2][lane]);
+            (closest_slot[lane] as usize, TriangleHit { t: bound[lane], barycentric })
         });
     }
 }
 
-/// Whether anything among `triangles` lies in (0, `t_max`) along each of `queries` (at most
-/// [`PACKET_LANES`]), into `occluded[i]`.
+/// Whether anything among `triangles`, whose tree has the leaves `leaves`, lies in (0, `t_max`)
+/// along each of `queries` (at most [`PACKET_LANES`]), into `occluded[i]`.
 #[multiversion(targets(
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2"
 ))]
-pub(crate) fn occluded(triangles: &[TriangleVertices], queries: &[RayQuery], occluded: &mut [bool]) {
+pub(crate) fn occluded(
+    triangles: &[TriangleVertices],
+    leaves: &PacketLeaves,
+    queries: &[RayQuery],
+    occluded: &mut [bool],
+) {
     let count = queries.len();
     debug_assert!(count <= PACKET_LANES && occluded.len() == count);
     let lanes = Lanes::new(queries);
@@ -371,11 +556,13 @@ pub(crate) fn occluded(triangles: &[TriangleVertices], queries: &[RayQuery], occ
         limit[lane] = query.t_max;
     }
     let mut blocked = [false; PACKET_LANES];
-    for triangle in triangles {
-        if lanes.may_hit(triangle, &limit) & used == 0 {
+    let to_test = lanes.triangles_to_test(leaves, &limit, used);
+    for (&slot, &lanes_in_box) in to_test.slots[..to_test.count].iter().zip(&to_test.lanes) {
+        let (triangle, in_box) = (&triangles[usize::from(slot)], lanes_of(lanes_in_box));
+        if lanes.may_hit(triangle, &in_box, &limit) & used == 0 {
             continue;
         }
-        let verdict = lanes.test(triangle, &limit, &limit);
+        let verdict = lanes.test(triangle, &in_box, &limit, &limit);
         for lane in 0..PACKET_LANES {
             // A blocked lane's limit becomes -1 (a limit is at least -1), which no distance
             // passes. LLVM compiles this minimum to a masked store, as it would an `if`; a load
@@ -515,6 +702,27 @@ mod tests {
         assert!(ties > 100, "{ties} rays met two triangles at their least distance");
         assert!(redone > 10, "{redone} rays met a triangle whose edge functions were redone");
         println!("{queries_tested} rays: {hits} hit, {ties} ties, {occluded_count} occluded, {redone} redone");
+    }
+
+    #[test]
+    fn every_slot_lies_in_the_box_of_its_leaf_and_leaves_follow_slot_order() {
+        let mut stream = SampleStream::new(47, 0, 0);
+        for loose in [0, 1, 20, PACKET_SCENE_TRIANGLES - 12] {
+            let bvh = Bvh::build(&grid_scene(&mut stream, loose));
+            let leaves = bvh.packet_leaves();
+            let triangles = bvh.ordered_triangles();
+            assert_eq!(leaves.leaf_of_slot.len(), triangles.len());
+            // Each leaf is one window of slots, the windows in order from slot 0.
+            assert_eq!(leaves.leaf_of_slot.first(), Some(&0));
+            assert!(leaves.leaf_of_slot.windows(2).all(|pair| pair[1] == pair[0] || pair[1] == pair[0] + 1));
+            assert_eq!(leaves.leaf_of_slot.last().map(|&leaf| usize::from(leaf) + 1), Some(leaves.boxes.len()));
+            for (triangle, &leaf) in triangles.iter().zip(&leaves.leaf_of_slot) {
+                let [low, high] = leaves.boxes[usize::from(leaf)];
+                for vertex in triangle.0 {
+                    assert!((0..3).all(|axis| low[axis] <= vertex[axis] && vertex[axis] <= high[axis]));
+                }
+            }
+        }
     }
 
     #[test]
