@@ -14,7 +14,7 @@
 //! [`BATCH`] paths, and finished paths leave the list of active ones after every bounce
 //! (compaction), so later stages touch only live paths. The closest-hit stage only traverses;
 //! the shading stage first draws every vertex's numbers and its light sample (sixteen at a time
-//! in lanes, `light_samples.rs`), then shades, drawing the continuations of flat-shaded diffuse
+//! in lanes, `PixelSample::vertices` and `light_samples.rs`), then shades, drawing the continuations of flat-shaded diffuse
 //! vertices sixteen at a time in lanes (`diffuse_continuation.rs`); the shadow stage computes
 //! its segments sixteen at a time in lanes (`shadow_query.rs`) and then only tests occlusion; in
 //! a small scene, on a CPU with AVX-512, both test packets of sixteen rays at once
@@ -155,8 +155,8 @@ struct Batch {
     active: Vec<u32>,
     /// The closest hit of each active path's ray, in the order of `active`.
     hits: Vec<Option<SurfaceHit>>,
-    /// The numbers of each active path's vertex, in the order of `active` (drawn where the
-    /// path has a vertex to shade).
+    /// The numbers of each active path's vertex, in the order of `active` (drawn for every
+    /// active path, whether or not it has a vertex to shade).
     vertex_samples: Vec<VertexSample>,
     /// Where each active path's vertex samples the lights, the index of its sample in
     /// `light_samples`; [`NO_LIGHT_SAMPLE`] elsewhere.
@@ -329,12 +329,19 @@ impl Batch {
     }
 
     /// The first part of the shading stage: draws the numbers of every active path's vertex
-    /// and, where the vertex samples the lights, queues its light sample; then draws the light
-    /// samples in lanes (`light_samples.rs`). The conditions are `trace_path`'s: a vertex below
+    /// (sixteen at a time in lanes, `PixelSample::vertices`) and, where the vertex samples the
+    /// lights, queues its light sample; then draws the light samples in lanes
+    /// (`light_samples.rs`). The conditions are `trace_path`'s: a vertex below
     /// the depth limit, whose material is not black, samples the lights unless it is a mirror.
     fn sample_lights(&mut self, scene: &Scene, settings: &RenderSettings) {
-        self.vertex_samples.clear();
-        self.vertex_samples.resize(self.active.len(), VertexSample::default());
+        // Every active path's numbers, those that will not shade a vertex too: drawing them in
+        // lanes costs less than choosing.
+        let (paths, active) = (&self.paths, &self.active);
+        let vertex = |position: usize| {
+            let path = &paths[active[position] as usize];
+            (&path.pixel_sample, path.depth)
+        };
+        PixelSample::vertices(active.len(), vertex, &mut self.vertex_samples);
         self.light_sample_of.clear();
         self.light_sample_of.resize(self.active.len(), NO_LIGHT_SAMPLE);
         self.light_samples.clear();
@@ -346,8 +353,7 @@ impl Batch {
             if settings.max_depth != 0 && path.depth >= settings.max_depth {
                 continue;
             }
-            let numbers = path.pixel_sample.vertex(path.depth);
-            self.vertex_samples[position] = numbers;
+            let numbers = &self.vertex_samples[position];
             let material = &scene.surface_of(hit.triangle).material;
             if samples_lights && !material.is_delta() && !material.is_black() {
                 self.light_samples.push(hit.point, numbers.light_pick, numbers.light_point);

@@ -7,6 +7,9 @@
 //! hash rather than a seeded stream).
 
 use glam::Vec2;
+use multiversion::multiversion;
+
+use super::dimensions::{bsdf_group, light_group, VertexSample};
 
 /// A stream of uniform numbers in [0, 1) for one sample of one pixel.
 #[derive(Clone, Copy, Debug)]
@@ -34,6 +37,54 @@ impl IndependentPoint {
         let mut stream = self.stream;
         stream.dimension = 4 * u64::from(group);
         [stream.next_1d(), stream.next_1d(), stream.next_1d(), stream.next_1d()]
+    }
+
+    /// The key the numbers are hashed from.
+    pub(super) fn key(&self) -> u64 {
+        self.stream.key
+    }
+}
+
+/// Vertices whose numbers [`vertex_numbers`] draws in one pass.
+pub(super) const VERTEX_LANES: usize = 16;
+
+/// The [`VertexSample`] of each lane: that of the vertex at the end of path segment
+/// `depths[lane]` (at least 1) of the sample with key `keys[lane]`.
+///
+/// Each number is [`SampleStream::next_1d`]'s hash of the key and the number's dimension, the
+/// same operations in lanes, so each lane is what `PixelSample::vertex` returns, bit for bit.
+/// Eight numbers a vertex, each two 64-bit products, cost the scalar sampler about 6 % of a
+/// render; with AVX-512 each step is one instruction for eight vertices. The light group's
+/// fourth number, which no decision uses, is left out.
+#[multiversion(targets(
+    "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
+    "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2"
+))]
+pub(super) fn vertex_numbers(
+    keys: &[u64; VERTEX_LANES],
+    depths: &[u32; VERTEX_LANES],
+    numbers: &mut [VertexSample; VERTEX_LANES],
+) {
+    // Numbers 0 to 2 of the light group, then 0 to 3 of the BSDF group.
+    let mut drawn = [[0.0f32; VERTEX_LANES]; 7];
+    for (index, lanes) in drawn.iter_mut().enumerate() {
+        for lane in 0..VERTEX_LANES {
+            let (group, offset) =
+                if index < 3 { (light_group(depths[lane]), index) } else { (bsdf_group(depths[lane]), index - 3) };
+            let dimension = 4 * u64::from(group) + offset as u64;
+            let bits = mix64(keys[lane] ^ dimension.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+            lanes[lane] = (bits >> 40) as f32 * UNIT_FROM_BITS;
+        }
+    }
+    let [light_x, light_y, light_pick, bsdf_x, bsdf_y, bsdf_lobe, roulette] = drawn;
+    for (lane, vertex) in numbers.iter_mut().enumerate() {
+        *vertex = VertexSample {
+            light_pick: light_pick[lane],
+            light_point: Vec2::new(light_x[lane], light_y[lane]),
+            bsdf_lobe: bsdf_lobe[lane],
+            bsdf_direction: Vec2::new(bsdf_x[lane], bsdf_y[lane]),
+            roulette: roulette[lane],
+        };
     }
 }
 

@@ -144,6 +144,43 @@ impl PixelSample {
         CameraSample { pixel_jitter: Vec2::new(x, y) }
     }
 
+    /// The numbers of `count` vertices: for each index i, what `sample.vertex(depth)` returns for
+    /// `(sample, depth) = vertex(i)`, into `numbers` (resized to `count`). The independent
+    /// sampler's are drawn sixteen at a time in lanes (`independent::vertex_numbers`).
+    pub(crate) fn vertices<'a>(
+        count: usize,
+        vertex: impl Fn(usize) -> (&'a Self, u32),
+        numbers: &mut Vec<VertexSample>,
+    ) {
+        numbers.clear();
+        numbers.resize(count, VertexSample::default());
+        for (first, chunk) in
+            (0..).step_by(independent::VERTEX_LANES).zip(numbers.chunks_mut(independent::VERTEX_LANES))
+        {
+            let mut keys = [0; independent::VERTEX_LANES];
+            // Unused lanes draw for depth 1, which has numbers like any other.
+            let mut depths = [1; independent::VERTEX_LANES];
+            let mut all_independent = true;
+            for lane in 0..chunk.len() {
+                let (sample, depth) = vertex(first + lane);
+                match &sample.source {
+                    Source::Independent(point) => (keys[lane], depths[lane]) = (point.key(), depth),
+                    _ => all_independent = false,
+                }
+            }
+            if all_independent {
+                let mut drawn = [VertexSample::default(); independent::VERTEX_LANES];
+                independent::vertex_numbers(&keys, &depths, &mut drawn);
+                chunk.copy_from_slice(&drawn[..chunk.len()]);
+            } else {
+                for (lane, numbers) in chunk.iter_mut().enumerate() {
+                    let (sample, depth) = vertex(first + lane);
+                    *numbers = sample.vertex(depth);
+                }
+            }
+        }
+    }
+
     /// The numbers of the vertex that path segment `depth` (1 for the camera ray's hit) ends at.
     #[inline]
     #[must_use]
@@ -156,6 +193,46 @@ impl PixelSample {
             bsdf_lobe,
             bsdf_direction: Vec2::new(bsdf_x, bsdf_y),
             roulette,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vertices_in_lanes_are_what_vertex_returns() {
+        // Every sampler, counts across the lanes' chunk boundaries, depths from 1 to deep ones,
+        // samples of many pixels mixed in one call, as in a batch of paths.
+        for sampler in Sampler::ALL {
+            for count in [0, 1, 15, 16, 17, 40] {
+                let vertices: Vec<(PixelSample, u32)> = (0..count as u64)
+                    .map(|index| {
+                        let sample = PixelSample::new(sampler, 2, 9, index * 7 % 13, index / 3);
+                        (sample, 1 + (index * 5 % 11) as u32 + if index == 39 { 60 } else { 0 })
+                    })
+                    .collect();
+                let mut numbers = vec![VertexSample::default(); 3];
+                PixelSample::vertices(count, |index| (&vertices[index].0, vertices[index].1), &mut numbers);
+                assert_eq!(numbers.len(), count);
+                for (drawn, (sample, depth)) in numbers.iter().zip(&vertices) {
+                    let expected = sample.vertex(*depth);
+                    let bits = |vertex: &VertexSample| {
+                        [
+                            vertex.light_pick,
+                            vertex.light_point.x,
+                            vertex.light_point.y,
+                            vertex.bsdf_lobe,
+                            vertex.bsdf_direction.x,
+                            vertex.bsdf_direction.y,
+                            vertex.roulette,
+                        ]
+                        .map(f32::to_bits)
+                    };
+                    assert_eq!(bits(drawn), bits(&expected), "{sampler:?}, {count} vertices, depth {depth}");
+                }
+            }
         }
     }
 }
