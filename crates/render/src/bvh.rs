@@ -179,12 +179,13 @@ impl Bvh {
         self.nodes == other.nodes && self.triangle_ids == other.triangle_ids
     }
 
-    /// Bytes held by the nodes, the index and the ordered triangles.
+    /// Bytes held by the nodes, the index, the ordered triangles and the packets' leaves.
     #[must_use]
     pub fn memory_bytes(&self) -> usize {
         self.nodes.len() * std::mem::size_of::<WideNode>()
             + self.triangle_ids.len() * 4
             + self.ordered_triangles.len() * std::mem::size_of::<TriangleVertices>()
+            + self.packet_leaves.memory_bytes()
     }
 }
 

@@ -111,6 +111,11 @@ impl PacketLeaves {
         }
         Self { boxes: leaves.into_iter().map(|(bounds, _)| bounds).collect(), leaf_of_slot }
     }
+
+    /// Bytes held by the boxes and the slots' leaves.
+    pub(crate) fn memory_bytes(&self) -> usize {
+        self.boxes.len() * std::mem::size_of::<[[f32; 3]; 2]>() + self.leaf_of_slot.len()
+    }
 }
 
 /// The rays of one packet as lanes: origin, axes and shear of each ray's watertight test, and
