@@ -394,12 +394,7 @@ struct TriangleVerdict {
 /// test, and a multiplication gathers each word's eight low bits into its top byte.
 #[inline(always)]
 fn lane_bits(lanes: &[bool; PACKET_LANES]) -> u32 {
-    let bytes = lanes.map(u8::from);
-    let [low, high] = [0, 8].map(|start| {
-        let mut word = [0; 8];
-        word.copy_from_slice(&bytes[start..start + 8]);
-        u64::from_le_bytes(word)
-    });
+    let [low, high] = lane_words(lanes);
     if low | high == 0 {
         return 0;
     }
@@ -410,17 +405,23 @@ fn lane_bits(lanes: &[bool; PACKET_LANES]) -> u32 {
 /// mispredict.
 #[inline(always)]
 fn lane_bits_without_branch(lanes: &[bool; PACKET_LANES]) -> u32 {
-    let bytes = lanes.map(u8::from);
-    let [low, high] = [0, 8].map(|start| {
-        let mut word = [0; 8];
-        word.copy_from_slice(&bytes[start..start + 8]);
-        u64::from_le_bytes(word)
-    });
+    let [low, high] = lane_words(lanes);
     gather_bits(low, high)
 }
 
-/// The lane bits of the bytes (0 or 1) of lanes 0 to 7 in `low` and 8 to 15 in `high`: a
-/// multiplication gathers each word's eight low bits into its top byte.
+/// The lanes as bytes (0 or 1) in two words, lanes 0 to 7 in the first.
+#[inline(always)]
+fn lane_words(lanes: &[bool; PACKET_LANES]) -> [u64; 2] {
+    let bytes = lanes.map(u8::from);
+    [0, 8].map(|start| {
+        let mut word = [0; 8];
+        word.copy_from_slice(&bytes[start..start + 8]);
+        u64::from_le_bytes(word)
+    })
+}
+
+/// The lane bits of the words of [`lane_words`]: a multiplication gathers each word's eight low
+/// bits into its top byte.
 #[inline(always)]
 fn gather_bits(low: u64, high: u64) -> u32 {
     let gather = |word: u64| (word.wrapping_mul(0x0102_0408_1020_4080) >> 56) as u32;

@@ -53,7 +53,7 @@ pub(super) const VERTEX_LANES: usize = 16;
 ///
 /// Each number is [`SampleStream::next_1d`]'s hash of the key and the number's dimension, the
 /// same operations in lanes, so each lane is what `PixelSample::vertex` returns, bit for bit.
-/// Eight numbers a vertex, each two 64-bit products, cost the scalar sampler about 6 % of a
+/// Eight numbers a vertex, each two 64-bit products, cost the scalar sampler 5 to 6 % of a
 /// render; with AVX-512 each step is one instruction for eight vertices. The light group's
 /// fourth number, which no decision uses, is left out.
 #[multiversion(targets(
@@ -71,9 +71,7 @@ pub(super) fn vertex_numbers(
         for lane in 0..VERTEX_LANES {
             let (group, offset) =
                 if index < 3 { (light_group(depths[lane]), index) } else { (bsdf_group(depths[lane]), index - 3) };
-            let dimension = 4 * u64::from(group) + offset as u64;
-            let bits = mix64(keys[lane] ^ dimension.wrapping_mul(0x9E37_79B9_7F4A_7C15));
-            lanes[lane] = (bits >> 40) as f32 * UNIT_FROM_BITS;
+            lanes[lane] = number(keys[lane], 4 * u64::from(group) + offset as u64);
         }
     }
     let [light_x, light_y, light_pick, bsdf_x, bsdf_y, bsdf_lobe, roulette] = drawn;
@@ -103,9 +101,9 @@ impl SampleStream {
     /// The next uniform number in [0, 1).
     #[inline]
     pub fn next_1d(&mut self) -> f32 {
-        let bits = mix64(self.key ^ self.dimension.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        let value = number(self.key, self.dimension);
         self.dimension += 1;
-        (bits >> 40) as f32 * UNIT_FROM_BITS
+        value
     }
 
     /// The next two uniform numbers in [0, 1)^2.
@@ -122,6 +120,13 @@ impl SampleStream {
         self.dimension += 1;
         (bits >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
     }
+}
+
+/// Number `dimension` of the stream with key `key`, a uniform number in [0, 1).
+#[inline(always)]
+fn number(key: u64, dimension: u64) -> f32 {
+    let bits = mix64(key ^ dimension.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    (bits >> 40) as f32 * UNIT_FROM_BITS
 }
 
 /// The SplitMix64 finaliser (Steele, Lea and Flood 2014): a bijective 64-bit mixer whose output
