@@ -125,6 +125,7 @@ impl Bvh {
     /// [`Self::closest_hits`] by packets, on any CPU, in a scene of at most
     /// [`PACKET_SCENE_TRIANGLES`] triangles.
     pub(crate) fn closest_hits_by_packets(&self, queries: &[RayQuery], mut found: impl FnMut(Option<BvhHit>)) {
+        debug_assert!(self.packet_leaves.covers(self.ordered_triangles.len()), "a scene too large for packets");
         let mut packet_hits: [PacketHit; PACKET_LANES] = [None; PACKET_LANES];
         for packet in queries.chunks(PACKET_LANES) {
             let packet_hits = &mut packet_hits[..packet.len()];
@@ -150,6 +151,7 @@ impl Bvh {
     /// [`Self::occluded_rays`] by packets, on any CPU, in a scene of at most
     /// [`PACKET_SCENE_TRIANGLES`] triangles.
     pub(crate) fn occluded_rays_by_packets(&self, queries: &[RayQuery], mut found: impl FnMut(usize, bool)) {
+        debug_assert!(self.packet_leaves.covers(self.ordered_triangles.len()), "a scene too large for packets");
         let mut packet_occluded = [false; PACKET_LANES];
         for (packet_index, packet) in queries.chunks(PACKET_LANES).enumerate() {
             let packet_occluded = &mut packet_occluded[..packet.len()];

@@ -112,6 +112,11 @@ impl PacketLeaves {
         Self { boxes: leaves.into_iter().map(|(bounds, _)| bounds).collect(), leaf_of_slot }
     }
 
+    /// True when these are the leaves of a tree over `slots` triangles.
+    pub(crate) fn covers(&self, slots: usize) -> bool {
+        self.leaf_of_slot.len() == slots
+    }
+
     /// Bytes held by the boxes and the slots' leaves.
     pub(crate) fn memory_bytes(&self) -> usize {
         self.boxes.len() * std::mem::size_of::<[[f32; 3]; 2]>() + self.leaf_of_slot.len()
