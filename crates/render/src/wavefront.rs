@@ -334,8 +334,8 @@ impl Batch {
     /// (`light_samples.rs`). The conditions are `trace_path`'s: a vertex below
     /// the depth limit, whose material is not black, samples the lights unless it is a mirror.
     fn sample_lights(&mut self, scene: &Scene, settings: &RenderSettings) {
-        // Every active path's numbers, those that will not shade a vertex too: drawing them in
-        // lanes costs less than choosing.
+        // Every active path's numbers, also of those that shade no vertex (a ray that escaped, the
+        // depth limit), so that the lanes take the active list as it is.
         let (paths, active) = (&self.paths, &self.active);
         let vertex = |position: usize| {
             let path = &paths[active[position] as usize];
