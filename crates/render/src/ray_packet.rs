@@ -528,7 +528,9 @@ pub(crate) fn closest_hits(
         }
     }
     // The scalar test's record: the barycentrics, the edge functions times the determinant's
-    // inverse, computed in lanes.
+    // inverse, for every lane before any hit is written out. LLVM still divides lane by lane,
+    // but no longer behind each lane's test below, which cost some 3 % of a Cornell render
+    // (`docs/performance.md`).
     let mut barycentrics = [[0.0f32; PACKET_LANES]; 3];
     for lane in 0..PACKET_LANES {
         let inverse = 1.0 / closest_determinant[lane];
