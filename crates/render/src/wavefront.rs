@@ -14,11 +14,11 @@
 //! [`BATCH`] paths, and finished paths leave the list of active ones after every bounce
 //! (compaction), so later stages touch only live paths. The closest-hit stage only traverses;
 //! the shading stage first draws every vertex's numbers and its light sample (sixteen at a time
-//! in lanes, `PixelSample::vertices` and `light_samples.rs`), then shades, drawing the continuations of flat-shaded diffuse
-//! vertices sixteen at a time in lanes (`diffuse_continuation.rs`); the shadow stage computes
-//! its segments sixteen at a time in lanes (`shadow_query.rs`) and then only tests occlusion; in
-//! a small scene, on a CPU with AVX-512, both test packets of sixteen rays at once
-//! (`ray_packet.rs`). The batch's storage is allocated once per thread and reused.
+//! in lanes, `PixelSample::vertices` and `light_samples.rs`), then shades, drawing the
+//! continuations of flat-shaded diffuse vertices sixteen at a time in lanes
+//! (`diffuse_continuation.rs`); the shadow stage computes its segments sixteen at a time in
+//! lanes (`shadow_query.rs`) and then only tests occlusion; in a small scene, on a CPU with
+//! AVX-512, both test packets of sixteen rays at once (`ray_packet.rs`). The batch's storage is allocated once per thread and reused.
 
 use std::cell::RefCell;
 use std::ops::Range;
@@ -331,8 +331,8 @@ impl Batch {
     /// The first part of the shading stage: draws the numbers of every active path's vertex
     /// (sixteen at a time in lanes, `PixelSample::vertices`) and, where the vertex samples the
     /// lights, queues its light sample; then draws the light samples in lanes
-    /// (`light_samples.rs`). The conditions are `trace_path`'s: a vertex below
-    /// the depth limit, whose material is not black, samples the lights unless it is a mirror.
+    /// (`light_samples.rs`). The conditions are `trace_path`'s: a vertex below the depth limit,
+    /// whose material is not black, samples the lights unless it is a mirror.
     fn sample_lights(&mut self, scene: &Scene, settings: &RenderSettings) {
         // Every active path's numbers, also of those that shade no vertex (a ray that escaped, the
         // depth limit), so that the lanes take the active list as it is.
