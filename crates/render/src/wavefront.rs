@@ -12,13 +12,15 @@
 //!
 //! What the stages change is the order of work: each stage runs one kind of code over up to
 //! [`BATCH`] paths, and finished paths leave the list of active ones after every bounce
-//! (compaction), so later stages touch only live paths. The closest-hit stage only traverses;
-//! the shading stage first draws every vertex's numbers and its light sample (sixteen at a time
-//! in lanes, `PixelSample::vertices` and `light_samples.rs`), then shades, drawing the
+//! (compaction), so later stages touch only live paths. The camera stage draws its paths'
+//! numbers sixteen at a time in lanes (`PixelSample::cameras`); the closest-hit stage only
+//! traverses; the shading stage first draws every vertex's numbers and its light sample (sixteen
+//! at a time in lanes, `PixelSample::vertices` and `light_samples.rs`), then shades, drawing the
 //! continuations of flat-shaded diffuse vertices sixteen at a time in lanes
 //! (`diffuse_continuation.rs`); the shadow stage computes its segments sixteen at a time in
 //! lanes (`shadow_query.rs`) and then only tests occlusion; in a small scene, on a CPU with
-//! AVX-512, both test packets of sixteen rays at once (`ray_packet.rs`). The batch's storage is allocated once per thread and reused.
+//! AVX-512, both test packets of sixteen rays at once (`ray_packet.rs`). The batch's storage is
+//! allocated once per thread and reused.
 
 use std::cell::RefCell;
 use std::ops::Range;
@@ -33,7 +35,7 @@ use crate::light_samples::LightSamples;
 use crate::material::{BsdfSample, Material};
 use crate::offset::offset_ray_origin;
 use crate::render::RenderJob;
-use crate::sampler::{PixelSample, VertexSample};
+use crate::sampler::{CameraSample, PixelSample, VertexSample};
 use crate::scene::{Scene, SurfaceHit};
 use crate::settings::RenderSettings;
 use crate::shading::ShadingFrame;
@@ -153,6 +155,8 @@ struct Batch {
     paths: Vec<PathState>,
     /// The slots of the paths still being traced.
     active: Vec<u32>,
+    /// Each path's sample and camera numbers, drawn before the paths start.
+    camera_samples: Vec<(PixelSample, CameraSample)>,
     /// The closest hit of each active path's ray, in the order of `active`.
     hits: Vec<Option<SurfaceHit>>,
     /// The numbers of each active path's vertex, in the order of `active` (drawn for every
@@ -218,6 +222,7 @@ impl Batch {
         Self {
             paths: Vec::with_capacity(capacity),
             active: Vec::with_capacity(capacity),
+            camera_samples: Vec::with_capacity(capacity),
             hits: Vec::with_capacity(capacity),
             vertex_samples: Vec::with_capacity(capacity),
             light_sample_of: Vec::with_capacity(capacity),
@@ -243,12 +248,17 @@ impl Batch {
         let camera = &job.camera;
         let samples = u64::from(sample_range.end - sample_range.start);
         let row_start = u64::from(y) * u64::from(camera.width());
-        for index in paths {
-            let x = (index / samples) as u32;
-            let sample_index = u64::from(sample_range.start) + index % samples;
-            let pixel_sample =
-                PixelSample::new(settings.sampler, settings.replicas, job.seed, row_start + u64::from(x), sample_index);
-            let ray_direction = camera.direction(x, y, pixel_sample.camera().pixel_jitter);
+        let pixel_and_sample = |index: u64| (index / samples, u64::from(sample_range.start) + index % samples);
+        let path = |offset: usize| {
+            let (x, sample_index) = pixel_and_sample(paths.start + offset as u64);
+            (row_start + x, sample_index)
+        };
+        let count = (paths.end - paths.start) as usize;
+        let sampler = (settings.sampler, settings.replicas, job.seed);
+        PixelSample::cameras(sampler, count, path, &mut self.camera_samples);
+        for (index, &(pixel_sample, camera_sample)) in paths.zip(&self.camera_samples) {
+            let x = pixel_and_sample(index).0 as u32;
+            let ray_direction = camera.direction(x, y, camera_sample.pixel_jitter);
             self.active.push(self.paths.len() as u32);
             self.paths.push(PathState {
                 pixel_sample,

@@ -9,7 +9,7 @@
 use glam::Vec2;
 use multiversion::multiversion;
 
-use super::dimensions::{bsdf_group, light_group, VertexSample};
+use super::dimensions::{bsdf_group, light_group, VertexSample, CAMERA_GROUP};
 
 /// A stream of uniform numbers in [0, 1) for one sample of one pixel.
 #[derive(Clone, Copy, Debug)]
@@ -42,6 +42,40 @@ impl IndependentPoint {
     /// The key the numbers are hashed from.
     pub(super) fn key(&self) -> u64 {
         self.stream.key
+    }
+
+    /// The sample whose numbers are hashed from `key` ([`Self::key`]).
+    pub(super) fn from_key(key: u64) -> Self {
+        Self { stream: SampleStream { key, dimension: 0 } }
+    }
+}
+
+/// Camera samples whose keys and numbers [`camera_numbers`] draws in one pass.
+pub(super) const CAMERA_LANES: usize = 16;
+
+/// The key of sample `samples[lane]` of pixel `pixels[lane]` under `seed` in each lane, and the
+/// first two numbers of its camera group (the pixel jitter).
+///
+/// The same operations as [`SampleStream::new`] and [`SampleStream::next_1d`], in lanes, so each
+/// lane is what `PixelSample::new` and `PixelSample::camera` return, bit for bit. Drawn one path
+/// at a time, the key's four 64-bit mixes and the jitter's two were most of the camera stage.
+#[multiversion(targets(
+    "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
+    "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2"
+))]
+pub(super) fn camera_numbers(
+    seed: u64,
+    pixels: &[u64; CAMERA_LANES],
+    samples: &[u64; CAMERA_LANES],
+    keys: &mut [u64; CAMERA_LANES],
+    jitter: &mut [[f32; CAMERA_LANES]; 2],
+) {
+    for lane in 0..CAMERA_LANES {
+        let key = stream_key(seed, pixels[lane], samples[lane]);
+        keys[lane] = key;
+        for (offset, numbers) in jitter.iter_mut().enumerate() {
+            numbers[lane] = number(key, 4 * u64::from(CAMERA_GROUP) + offset as u64);
+        }
     }
 }
 
@@ -93,9 +127,7 @@ impl SampleStream {
     /// The stream of sample `sample_index` of pixel `pixel_index` under `seed`.
     #[must_use]
     pub fn new(seed: u64, pixel_index: u64, sample_index: u64) -> Self {
-        let key = mix64(mix64(seed ^ 0x9E37_79B9_7F4A_7C15) ^ pixel_index.wrapping_mul(0xD1B5_4A32_D192_ED03))
-            ^ mix64(sample_index.wrapping_add(0x8CB9_2BA7_2F3D_8DD7));
-        Self { key: mix64(key), dimension: 0 }
+        Self { key: stream_key(seed, pixel_index, sample_index), dimension: 0 }
     }
 
     /// The next uniform number in [0, 1).
@@ -122,6 +154,14 @@ impl SampleStream {
     }
 }
 
+/// The key of the stream of sample `sample_index` of pixel `pixel_index` under `seed`.
+#[inline(always)]
+fn stream_key(seed: u64, pixel_index: u64, sample_index: u64) -> u64 {
+    let key = mix64(mix64(seed ^ 0x9E37_79B9_7F4A_7C15) ^ pixel_index.wrapping_mul(0xD1B5_4A32_D192_ED03))
+        ^ mix64(sample_index.wrapping_add(0x8CB9_2BA7_2F3D_8DD7));
+    mix64(key)
+}
+
 /// Number `dimension` of the stream with key `key`, a uniform number in [0, 1).
 #[inline(always)]
 fn number(key: u64, dimension: u64) -> f32 {
@@ -131,7 +171,7 @@ fn number(key: u64, dimension: u64) -> f32 {
 
 /// The SplitMix64 finaliser (Steele, Lea and Flood 2014): a bijective 64-bit mixer whose output
 /// passes BigCrush when fed a counter.
-#[inline]
+#[inline(always)]
 #[must_use]
 pub fn mix64(mut value: u64) -> u64 {
     value = (value ^ (value >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);

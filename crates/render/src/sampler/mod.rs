@@ -144,6 +144,41 @@ impl PixelSample {
         CameraSample { pixel_jitter: Vec2::new(x, y) }
     }
 
+    /// The samples of `count` camera paths and their camera numbers: for each index i, what
+    /// `PixelSample::new(sampler, replicas, seed, pixel, sample)` and its [`Self::camera`] return
+    /// for `(pixel, sample) = path(i)`, into `drawn` (resized to `count`). The independent
+    /// sampler's are drawn sixteen at a time in lanes (`independent::camera_numbers`).
+    pub(crate) fn cameras(
+        (sampler, replicas, seed): (Sampler, u32, u64),
+        count: usize,
+        path: impl Fn(usize) -> (u64, u64),
+        drawn: &mut Vec<(Self, CameraSample)>,
+    ) {
+        drawn.clear();
+        if sampler != Sampler::Independent {
+            drawn.extend((0..count).map(|index| {
+                let (pixel, sample) = path(index);
+                let pixel_sample = Self::new(sampler, replicas, seed, pixel, sample);
+                (pixel_sample, pixel_sample.camera())
+            }));
+            return;
+        }
+        let lanes = independent::CAMERA_LANES;
+        for first in (0..count).step_by(lanes) {
+            let used = lanes.min(count - first);
+            let (mut pixels, mut samples) = ([0; independent::CAMERA_LANES], [0; independent::CAMERA_LANES]);
+            for lane in 0..used {
+                (pixels[lane], samples[lane]) = path(first + lane);
+            }
+            let (mut keys, mut jitter) = ([0; independent::CAMERA_LANES], [[0.0; independent::CAMERA_LANES]; 2]);
+            independent::camera_numbers(seed, &pixels, &samples, &mut keys, &mut jitter);
+            drawn.extend((0..used).map(|lane| {
+                let source = Source::Independent(independent::IndependentPoint::from_key(keys[lane]));
+                (Self { source }, CameraSample { pixel_jitter: Vec2::new(jitter[0][lane], jitter[1][lane]) })
+            }));
+        }
+    }
+
     /// The numbers of `count` vertices: for each index i, what `sample.vertex(depth)` returns for
     /// `(sample, depth) = vertex(i)`, into `numbers` (resized to `count`). The independent
     /// sampler's are drawn sixteen at a time in lanes (`independent::vertex_numbers`).
@@ -200,6 +235,42 @@ impl PixelSample {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn cameras_in_lanes_are_what_new_and_camera_return() {
+        // Every sampler, counts across the lanes' chunk boundaries, pixels and sample indices
+        // up to the largest, mixed in one call as in a batch of paths.
+        for sampler in Sampler::ALL {
+            for count in [0, 1, 15, 16, 17, 40] {
+                let path = |index: usize| {
+                    let index = index as u64;
+                    let pixel = if index == 7 { u64::MAX } else { index * 7 % 13 };
+                    (pixel, if index == 9 { u64::MAX } else { index / 3 })
+                };
+                let stale = CameraSample { pixel_jitter: Vec2::splat(0.5) };
+                let mut drawn = vec![(PixelSample::new(sampler, 2, 0, 0, 0), stale); 3];
+                PixelSample::cameras((sampler, 2, 9), count, path, &mut drawn);
+                assert_eq!(drawn.len(), count);
+                for (index, (pixel_sample, camera)) in drawn.iter().enumerate() {
+                    let (pixel, sample) = path(index);
+                    let expected = PixelSample::new(sampler, 2, 9, pixel, sample);
+                    let jitter = |camera: &CameraSample| camera.pixel_jitter.to_array().map(f32::to_bits);
+                    assert_eq!(jitter(camera), jitter(&expected.camera()), "{sampler:?}, path {index} of {count}");
+                    for depth in [1, 2, 9] {
+                        let numbers = |sample: &PixelSample| {
+                            let vertex = sample.vertex(depth);
+                            [vertex.light_pick, vertex.bsdf_direction.x, vertex.roulette].map(f32::to_bits)
+                        };
+                        assert_eq!(
+                            numbers(pixel_sample),
+                            numbers(&expected),
+                            "{sampler:?}, path {index}, depth {depth}"
+                        );
+                    }
+                }
+            }
+        }
+    }
 
     #[test]
     fn vertices_in_lanes_are_what_vertex_returns() {
