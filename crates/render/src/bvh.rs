@@ -13,7 +13,7 @@ use obvhs::triangle::Triangle;
 pub use obvhs::BvhBuildParams;
 
 use crate::bvh_traversal::{self, PendingChild, RayQuery};
-use crate::ray_packet::{self, PacketHit, PacketLeaves, PACKET_LANES, PACKET_SCENE_TRIANGLES};
+use crate::ray_packet::{self, PacketHit, PacketLeaves, RayLanes, PACKET_LANES, PACKET_SCENE_TRIANGLES};
 use crate::triangle::{TriangleHit, TriangleVertices};
 use crate::wide_node::{self, WideNode};
 
@@ -101,7 +101,7 @@ impl Bvh {
         self.with_stack(|stack| bvh_traversal::occluded(&self.nodes, &self.ordered_triangles, stack, &query))
     }
 
-    /// True when queries of many rays at once ([`Self::closest_hits`], [`Self::occluded_rays`])
+    /// True when queries of many rays at once ([`Self::closest_hits`], [`Self::occluded_lanes`])
     /// test packets of rays against every triangle (`ray_packet.rs`) instead of walking the tree:
     /// a scene of at most [`PACKET_SCENE_TRIANGLES`] triangles on a CPU where packets pay
     /// ([`ray_packet::packets_pay`]). Both give the same answers.
@@ -136,30 +136,17 @@ impl Bvh {
         }
     }
 
-    /// Hands `found(i, occluded)` whether `queries[i]` is occluded, for each in order: what
-    /// [`Self::occluded`] returns for it, computed by packets where the scene takes them.
-    pub(crate) fn occluded_rays(&self, queries: &[RayQuery], mut found: impl FnMut(usize, bool)) {
+    /// The bits of the lanes of `used` whose rays in `rays` are occluded: what [`Self::occluded`]
+    /// returns for each, computed as one packet where the scene takes packets.
+    pub(crate) fn occluded_lanes(&self, rays: &RayLanes, used: u32) -> u32 {
         if self.takes_packets() {
-            self.occluded_rays_by_packets(queries, found);
-        } else {
-            for (index, query) in queries.iter().enumerate() {
-                found(index, self.occluded(query.origin, query.direction, query.t_max));
-            }
+            debug_assert!(self.packet_leaves.covers(self.ordered_triangles.len()), "a scene too large for packets");
+            return ray_packet::occluded(&self.ordered_triangles, &self.packet_leaves, rays, used);
         }
-    }
-
-    /// [`Self::occluded_rays`] by packets, on any CPU, in a scene of at most
-    /// [`PACKET_SCENE_TRIANGLES`] triangles.
-    pub(crate) fn occluded_rays_by_packets(&self, queries: &[RayQuery], mut found: impl FnMut(usize, bool)) {
-        debug_assert!(self.packet_leaves.covers(self.ordered_triangles.len()), "a scene too large for packets");
-        let mut packet_occluded = [false; PACKET_LANES];
-        for (packet_index, packet) in queries.chunks(PACKET_LANES).enumerate() {
-            let packet_occluded = &mut packet_occluded[..packet.len()];
-            ray_packet::occluded(&self.ordered_triangles, &self.packet_leaves, packet, packet_occluded);
-            for (lane, &occluded) in packet_occluded.iter().enumerate() {
-                found(packet_index * PACKET_LANES + lane, occluded);
-            }
-        }
+        (0..PACKET_LANES).filter(|lane| (used >> lane) & 1 != 0).fold(0, |blocked, lane| {
+            let query = rays.query(lane);
+            blocked | u32::from(self.occluded(query.origin, query.direction, query.t_max)) << lane
+        })
     }
 
     /// The tree's leaves as the packets read them.

@@ -73,6 +73,27 @@ pub(crate) const PACKET_SCENE_TRIANGLES: usize = 128;
 /// where it is hit, or `None`.
 pub(crate) type PacketHit = Option<(usize, TriangleHit)>;
 
+/// Sixteen rays coordinate by coordinate, as the wavefront's lane stages compute them: a packet's
+/// queries without a copy into records and back into lanes.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct RayLanes {
+    /// The rays' origins.
+    pub(crate) origin: [[f32; PACKET_LANES]; 3],
+    /// Their unit directions.
+    pub(crate) direction: [[f32; PACKET_LANES]; 3],
+    /// How far each is tested.
+    pub(crate) t_max: [f32; PACKET_LANES],
+}
+
+impl RayLanes {
+    /// The query of lane `lane`.
+    #[inline(always)]
+    pub(crate) fn query(&self, lane: usize) -> RayQuery {
+        let vector = |lanes: &[[f32; PACKET_LANES]; 3]| glam::Vec3::new(lanes[0][lane], lanes[1][lane], lanes[2][lane]);
+        RayQuery { origin: vector(&self.origin), direction: vector(&self.direction), t_max: self.t_max[lane] }
+    }
+}
+
 /// The tree's leaves as the packets read them: the box of each leaf, and which leaf holds each
 /// slot. A packet tests a triangle only in the lanes whose rays meet its leaf's box, and skips it
 /// where none does.
@@ -149,10 +170,16 @@ impl Lanes {
     /// one pass for the packet.
     #[inline(always)]
     fn new(queries: &[RayQuery]) -> Self {
+        Self::of(|lane| queries[lane.min(queries.len() - 1)])
+    }
+
+    /// The lanes of the rays `query(lane)`, for every lane.
+    #[inline(always)]
+    fn of(query: impl Fn(usize) -> RayQuery) -> Self {
         let mut origin = [[0.0; PACKET_LANES]; 3];
         let mut direction = [[0.0; PACKET_LANES]; 3];
         for lane in 0..PACKET_LANES {
-            let query = &queries[lane.min(queries.len() - 1)];
+            let query = &query(lane);
             for axis in 0..3 {
                 origin[axis][lane] = query.origin[axis];
                 direction[axis][lane] = query.direction[axis];
@@ -168,7 +195,7 @@ impl Lanes {
             negative: [[false; PACKET_LANES]; 3],
         };
         for lane in 0..PACKET_LANES {
-            let slab = SlabRay::from(&queries[lane.min(queries.len() - 1)]);
+            let slab = SlabRay::from(&query(lane));
             for axis in 0..3 {
                 lanes.inverse[axis][lane] = slab.inverse[axis];
                 lanes.inverse_far[axis][lane] = slab.inverse_far[axis];
@@ -547,26 +574,20 @@ pub(crate) fn closest_hits(
 }
 
 /// Whether anything among `triangles`, whose tree has the leaves `leaves`, lies in (0, `t_max`)
-/// along each of `queries` (at most [`PACKET_LANES`]), into `occluded[i]`.
+/// along each ray of `rays` in the lanes of the bits of `used`: the bits of the lanes whose rays
+/// are blocked. A lane outside `used` may hold anything; it is neither tested nor answered.
 #[multiversion(targets(
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2"
 ))]
-pub(crate) fn occluded(
-    triangles: &[TriangleVertices],
-    leaves: &PacketLeaves,
-    queries: &[RayQuery],
-    occluded: &mut [bool],
-) {
-    let count = queries.len();
-    debug_assert!(count <= PACKET_LANES && occluded.len() == count);
-    let lanes = Lanes::new(queries);
-    // Unused lanes copy a ray, and an edge function of exactly zero passes the filter anyway.
-    let used = (1u32 << count) - 1;
+pub(crate) fn occluded(triangles: &[TriangleVertices], leaves: &PacketLeaves, rays: &RayLanes, used: u32) -> u32 {
+    let lanes = Lanes::of(|lane| rays.query(lane));
     // A lane that is answered (or unused) gets a negative bound, which no distance passes.
     let mut limit = [-1.0f32; PACKET_LANES];
-    for (lane, query) in queries.iter().enumerate() {
-        limit[lane] = query.t_max;
+    for (lane, limit) in limit.iter_mut().enumerate() {
+        if (used >> lane) & 1 != 0 {
+            *limit = rays.t_max[lane];
+        }
     }
     let mut blocked = [false; PACKET_LANES];
     let to_test = lanes.triangles_to_test(leaves, &limit, used);
@@ -589,7 +610,7 @@ pub(crate) fn occluded(
         while undecided != 0 {
             let lane = undecided.trailing_zeros() as usize;
             undecided &= undecided - 1;
-            if triangle.intersect(&lanes.sheared_ray(lane, &queries[lane]), limit[lane]).is_some() {
+            if triangle.intersect(&lanes.sheared_ray(lane, &rays.query(lane)), limit[lane]).is_some() {
                 blocked[lane] = true;
                 limit[lane] = -1.0;
             }
@@ -598,7 +619,7 @@ pub(crate) fn occluded(
             break;
         }
     }
-    occluded.copy_from_slice(&blocked[..count]);
+    lane_bits(&blocked) & used
 }
 
 #[cfg(test)]
@@ -671,11 +692,32 @@ mod tests {
                 start += packet.len();
                 let mut found = Vec::new();
                 bvh.closest_hits_by_packets(packet, |hit| found.push(hit));
-                let mut blocked = Vec::new();
-                bvh.occluded_rays_by_packets(packet, |index, occluded| {
-                    assert_eq!(index, blocked.len());
-                    blocked.push(occluded);
-                });
+                // The packet's rays in lanes, every other lane left out; lanes left out hold the
+                // rays of other packets with no bound (and one a NaN direction), which must
+                // neither be answered nor change an answer.
+                let mut rays = RayLanes::default();
+                let set = |rays: &mut RayLanes, lane: usize, query: &RayQuery, t_max: f32| {
+                    for axis in 0..3 {
+                        rays.origin[axis][lane] = query.origin[axis];
+                        rays.direction[axis][lane] = query.direction[axis];
+                    }
+                    rays.t_max[lane] = t_max;
+                };
+                for lane in 0..PACKET_LANES {
+                    set(&mut rays, lane, &queries[(start + lane * 7) % queries.len()], f32::INFINITY);
+                }
+                rays.direction[0][PACKET_LANES - 1] = f32::NAN;
+                let mut used = 0;
+                for (index, query) in packet.iter().enumerate() {
+                    let lane = (2 * index) % PACKET_LANES + (2 * index) / PACKET_LANES;
+                    set(&mut rays, lane, query, query.t_max);
+                    used |= 1 << lane;
+                }
+                let blocked_lanes = bvh.occluded_lanes(&rays, used);
+                assert_eq!(blocked_lanes & !used, 0, "lanes left out are not answered");
+                let blocked: Vec<bool> = (0..packet.len())
+                    .map(|index| (blocked_lanes >> ((2 * index) % PACKET_LANES + (2 * index) / PACKET_LANES)) & 1 != 0)
+                    .collect();
                 let lanes = Lanes::new(packet);
                 for (lane, query) in packet.iter().enumerate() {
                     let sheared = ShearedRay::new(query.origin, query.direction);

@@ -21,6 +21,7 @@ use crate::light::{Emitter, LightSample, Lights};
 use crate::material::{Lambertian, Material, MaterialKind};
 use crate::obj::{load_obj, ObjMesh};
 use crate::offset::interpolate_with_error;
+use crate::ray_packet::RayLanes;
 use crate::shadow_query::{segment_query, shadow_query};
 use crate::strategy::{DirectStrategy, IndirectStrategy};
 use crate::Rgb;
@@ -319,11 +320,10 @@ impl Scene {
         shadow_query(from, light).is_none_or(|query| !self.bvh.occluded(query.origin, query.direction, query.t_max))
     }
 
-    /// Hands `found(i, occluded)` whether `queries[i]` is occluded, for each in order: what
-    /// [`Self::sees`] finds of the queries of `shadow_query`, by packets of rays in a small
-    /// scene.
-    pub(crate) fn occluded_all(&self, queries: &[RayQuery], found: impl FnMut(usize, bool)) {
-        self.bvh.occluded_rays(queries, found);
+    /// The bits of the lanes of `used` whose rays in `rays` are occluded, sixteen rays at once:
+    /// what [`Self::sees`] finds of the queries of `shadow_query`, by a packet in a small scene.
+    pub(crate) fn occluded_lanes(&self, rays: &RayLanes, used: u32) -> u32 {
+        self.bvh.occluded_lanes(rays, used)
     }
 
     /// The surface of triangle `triangle`.

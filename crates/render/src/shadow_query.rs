@@ -3,7 +3,7 @@
 //!
 //! [`shadow_query`] answers for one light sample; [`ShadowQueries`] answers for many, sixteen
 //! segments at a time in lanes (the wavefront's shadow stage), each written into its lanes as
-//! it is queued. The lanes compute the scalar query's own f32 operations in its order (IEEE
+//! it is queued and handed on in those lanes to the occlusion packets. The lanes compute the scalar query's own f32 operations in its order (IEEE
 //! arithmetic, square root and division give the same bits in a vector lane as in a scalar
 //! register, and Rust never fuses a multiply and an add), so both give the same queries bit for
 //! bit and the two integrators stay identical. The per-ray work here is long and free of
@@ -17,6 +17,7 @@ use crate::bvh_traversal::RayQuery;
 use crate::lane_groups::LaneGroups;
 use crate::light::LightSample;
 use crate::offset::{offset_ray_origin, offset_ray_origin_lane};
+use crate::ray_packet::{RayLanes, PACKET_LANES};
 use crate::scene::SurfaceHit;
 
 /// The occlusion query of light sample `light` seen from surface point `from`, or `None` when
@@ -49,8 +50,9 @@ pub(crate) fn segment_query(from: &SurfaceHit, to: Vec3, to_error: Vec3, to_norm
 /// end, so that the light's own triangle never blocks it.
 const SEGMENT_END: f32 = 1.0 - 1e-4;
 
-/// Segments computed together.
-const SEGMENT_LANES: usize = 16;
+/// Segments computed together: a packet's rays, so that a group's queries go to the packets as
+/// they are.
+const SEGMENT_LANES: usize = PACKET_LANES;
 
 /// The occlusion queries of many light samples: what [`shadow_query`] returns for each, segments
 /// to points on lights computed sixteen at a time. Each sample is written into its lanes as it
@@ -96,12 +98,21 @@ impl ShadowQueries {
         }
     }
 
-    /// The query [`Self::compute`] computed for the `index`-th sample, or `None` for an empty
-    /// segment.
-    #[inline]
-    pub(crate) fn query(&self, index: usize) -> Option<RayQuery> {
-        let (queries, lane) = self.groups.output(index);
-        queries.query(lane)
+    /// The queries [`Self::compute`] computed, sixteen to a group in queue order: each group's
+    /// rays in lanes, and the bits of the lanes that hold a query (a queued sample whose
+    /// segment is not empty).
+    pub(crate) fn ray_lanes(&self) -> impl Iterator<Item = (&RayLanes, u32)> {
+        let len = self.groups.len();
+        (0..len.div_ceil(SEGMENT_LANES)).map(move |group| {
+            let (queries, _) = self.groups.output(group * SEGMENT_LANES);
+            let queued = (len - group * SEGMENT_LANES).min(SEGMENT_LANES);
+            let nonempty = queries
+                .nonempty
+                .iter()
+                .enumerate()
+                .fold(0, |bits, (lane, &nonempty)| bits | u32::from(nonempty) << lane);
+            (&queries.rays, nonempty & ((1u32 << queued) - 1))
+        })
     }
 }
 
@@ -132,15 +143,12 @@ impl SegmentLanes {
     }
 }
 
-/// The queries of sixteen segments, coordinate by coordinate.
+/// The queries of sixteen segments, coordinate by coordinate: rays in the packets' layout.
 #[derive(Clone, Copy, Debug, Default)]
 struct SegmentQueries {
-    /// The offset start of each segment.
-    origin: [[f32; SEGMENT_LANES]; 3],
-    /// The unit direction toward its offset end.
-    direction: [[f32; SEGMENT_LANES]; 3],
-    /// How far the shadow ray is tested.
-    t_max: [f32; SEGMENT_LANES],
+    /// The shadow rays: each segment's offset start, its unit direction toward its offset end,
+    /// and how far it is tested.
+    rays: RayLanes,
     /// False where the offset segment is empty.
     nonempty: [bool; SEGMENT_LANES],
 }
@@ -151,21 +159,10 @@ impl SegmentQueries {
         self.nonempty[lane] = query.is_some();
         let query = query.unwrap_or(RayQuery { origin: Vec3::ZERO, direction: Vec3::ZERO, t_max: 0.0 });
         for axis in 0..3 {
-            self.origin[axis][lane] = query.origin[axis];
-            self.direction[axis][lane] = query.direction[axis];
+            self.rays.origin[axis][lane] = query.origin[axis];
+            self.rays.direction[axis][lane] = query.direction[axis];
         }
-        self.t_max[lane] = query.t_max;
-    }
-
-    /// The query of lane `lane`, or `None` for an empty segment.
-    #[inline]
-    fn query(&self, lane: usize) -> Option<RayQuery> {
-        let vector = |lanes: &[[f32; SEGMENT_LANES]; 3]| Vec3::new(lanes[0][lane], lanes[1][lane], lanes[2][lane]);
-        self.nonempty[lane].then(|| RayQuery {
-            origin: vector(&self.origin),
-            direction: vector(&self.direction),
-            t_max: self.t_max[lane],
-        })
+        self.rays.t_max[lane] = query.t_max;
     }
 }
 
@@ -189,10 +186,10 @@ fn segment_queries(segments: &SegmentLanes, queries: &mut SegmentQueries) {
         let segment = difference(end, origin);
         let length = (segment[0] * segment[0] + segment[1] * segment[1] + segment[2] * segment[2]).sqrt();
         for axis in 0..3 {
-            queries.origin[axis][lane] = origin[axis];
-            queries.direction[axis][lane] = segment[axis] / length;
+            queries.rays.origin[axis][lane] = origin[axis];
+            queries.rays.direction[axis][lane] = segment[axis] / length;
         }
-        queries.t_max[lane] = length * SEGMENT_END;
+        queries.rays.t_max[lane] = length * SEGMENT_END;
         queries.nonempty[lane] = length > 0.0;
     }
 }
@@ -263,13 +260,16 @@ mod tests {
             queries.clear();
             pairs[..count].iter().for_each(|(from, light)| queries.push(from, light));
             queries.compute();
+            let groups: Vec<_> = queries.ray_lanes().collect();
+            assert_eq!(groups.len(), count.div_ceil(SEGMENT_LANES));
             for (index, (from, light)) in pairs[..count].iter().enumerate() {
-                assert_eq!(
-                    bits(queries.query(index)),
-                    scalar[index],
-                    "sample {index} of {count}: {from:?} to {light:?}"
-                );
+                let (rays, nonempty) = groups[index / SEGMENT_LANES];
+                let lane = index % SEGMENT_LANES;
+                let query = ((nonempty >> lane) & 1 != 0).then(|| rays.query(lane));
+                assert_eq!(bits(query), scalar[index], "sample {index} of {count}: {from:?} to {light:?}");
             }
+            let (_, last) = groups[groups.len() - 1];
+            assert_eq!(last >> (count - (groups.len() - 1) * SEGMENT_LANES), 0, "stale lanes hold no query");
         }
     }
 }

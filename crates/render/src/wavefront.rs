@@ -18,9 +18,9 @@
 //! at a time in lanes, `PixelSample::vertices` and `light_samples.rs`), then shades, drawing the
 //! continuations of flat-shaded diffuse vertices sixteen at a time in lanes
 //! (`diffuse_continuation.rs`); the shadow stage computes its segments sixteen at a time in
-//! lanes (`shadow_query.rs`) and then only tests occlusion; in a small scene, on a CPU with
-//! AVX-512, both test packets of sixteen rays at once (`ray_packet.rs`). The batch's storage is
-//! allocated once per thread and reused.
+//! lanes (`shadow_query.rs`) and hands them to the occlusion test in those lanes; in a small
+//! scene, on a CPU with AVX-512, both test packets of sixteen rays at once (`ray_packet.rs`).
+//! The batch's storage is allocated once per thread and reused.
 
 use std::cell::RefCell;
 use std::ops::Range;
@@ -34,6 +34,7 @@ use crate::light::LightSample;
 use crate::light_samples::LightSamples;
 use crate::material::{BsdfSample, Material};
 use crate::offset::offset_ray_origin;
+use crate::ray_packet::PACKET_LANES;
 use crate::render::RenderJob;
 use crate::sampler::{CameraSample, PixelSample, VertexSample};
 use crate::scene::{Scene, SurfaceHit};
@@ -46,6 +47,9 @@ use crate::{max_channel, Rgb};
 /// Paths traced together: enough that a stage's loop runs long, few enough that the batch's
 /// state stays in the core's L2 cache.
 pub(crate) const BATCH: usize = 256;
+
+/// Shadow rays tested together, as [`ShadowQueries::ray_lanes`] groups them.
+const SHADOW_LANES: usize = PACKET_LANES;
 
 /// The entry of `Batch::light_sample_of` for a vertex that samples no light.
 const NO_LIGHT_SAMPLE: u32 = u32::MAX;
@@ -170,11 +174,8 @@ struct Batch {
     /// What the shading stage queues: the current bounce's shadow rays, and the diffuse
     /// continuations it draws in lanes.
     queues: ShadingQueues,
-    /// The rays of the current stage's queries: each active path's ray, or the shadow rays that
-    /// have a segment to test.
+    /// The rays of the closest-hit stage's queries: each active path's ray.
     queries: Vec<RayQuery>,
-    /// The index in `shadow_rays` of each shadow query.
-    shadow_query_rays: Vec<u32>,
 }
 
 thread_local! {
@@ -229,7 +230,6 @@ impl Batch {
             light_samples: LightSamples::with_capacity(capacity),
             queues: ShadingQueues::with_capacity(capacity),
             queries: Vec::with_capacity(capacity),
-            shadow_query_rays: Vec::with_capacity(capacity),
         }
     }
 
@@ -374,33 +374,22 @@ impl Batch {
         self.light_samples.draw(scene.lights(), settings.light_pick);
     }
 
-    /// The shadow stage: adds each queued light sample whose shadow ray is unblocked.
+    /// The shadow stage: adds each queued light sample whose shadow ray is unblocked. The
+    /// queries go to the occlusion test sixteen at a time in the lanes they were computed in.
     fn trace_shadow_rays(&mut self, scene: &Scene) {
-        let (paths, owners) = (&mut self.paths, &mut self.shadow_query_rays);
         let (shadow_rays, shadow_queries) = (&self.queues.shadow_rays, &mut self.queues.shadow_queries);
-        let add = |paths: &mut [PathState], shadow_ray: &ShadowRay| {
-            let sample = &mut paths[shadow_ray.path as usize].sample;
-            sample.radiance += shadow_ray.contribution;
-            sample.light_radiance += shadow_ray.contribution;
-        };
-        self.queries.clear();
-        owners.clear();
         shadow_queries.compute();
-        for (index, shadow_ray) in shadow_rays.iter().enumerate() {
-            match shadow_queries.query(index) {
-                // An empty segment: nothing can block it.
-                None => add(paths, shadow_ray),
-                Some(query) => {
-                    self.queries.push(query);
-                    owners.push(index as u32);
+        for (shadow_rays, (rays, nonempty)) in shadow_rays.chunks(SHADOW_LANES).zip(shadow_queries.ray_lanes()) {
+            // An empty segment is not tested: nothing can block it.
+            let occluded = scene.occluded_lanes(rays, nonempty);
+            for (lane, shadow_ray) in shadow_rays.iter().enumerate() {
+                if (occluded >> lane) & 1 == 0 {
+                    let sample = &mut self.paths[shadow_ray.path as usize].sample;
+                    sample.radiance += shadow_ray.contribution;
+                    sample.light_radiance += shadow_ray.contribution;
                 }
             }
         }
-        scene.occluded_all(&self.queries, |query, occluded| {
-            if !occluded {
-                add(paths, &shadow_rays[owners[query] as usize]);
-            }
-        });
     }
 }
 
