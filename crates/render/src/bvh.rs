@@ -101,7 +101,7 @@ impl Bvh {
         self.with_stack(|stack| bvh_traversal::occluded(&self.nodes, &self.ordered_triangles, stack, &query))
     }
 
-    /// True when queries of many rays at once ([`Self::closest_hits`], [`Self::occluded_lanes`])
+    /// True when queries of many rays at once ([`Self::closest_hits_lanes`], [`Self::occluded_lanes`])
     /// test packets of rays against every triangle (`ray_packet.rs`) instead of walking the tree:
     /// a scene of at most [`PACKET_SCENE_TRIANGLES`] triangles on a CPU where packets pay
     /// ([`ray_packet::packets_pay`]). Both give the same answers.
@@ -110,29 +110,29 @@ impl Bvh {
         self.takes_packets
     }
 
-    /// Hands `found` the closest hit of each of `queries`, in order: what [`Self::closest_hit`]
-    /// returns for each, computed by packets where the scene takes them.
-    pub(crate) fn closest_hits(&self, queries: &[RayQuery], mut found: impl FnMut(Option<BvhHit>)) {
+    /// Hands `found` the closest hit of the rays in the first `count` lanes of `rays`, in lane
+    /// order: what [`Self::closest_hit`] returns for each, computed as one packet where the scene
+    /// takes packets.
+    pub(crate) fn closest_hits_lanes(&self, rays: &RayLanes, count: usize, mut found: impl FnMut(Option<BvhHit>)) {
         if self.takes_packets() {
-            self.closest_hits_by_packets(queries, found);
+            self.closest_hits_by_packet(rays, count, found);
         } else {
-            for query in queries {
+            for lane in 0..count {
+                let query = rays.query(lane);
                 found(self.closest_hit(query.origin, query.direction, query.t_max));
             }
         }
     }
 
-    /// [`Self::closest_hits`] by packets, on any CPU, in a scene of at most
+    /// [`Self::closest_hits_lanes`] by a packet, on any CPU, in a scene of at most
     /// [`PACKET_SCENE_TRIANGLES`] triangles.
-    pub(crate) fn closest_hits_by_packets(&self, queries: &[RayQuery], mut found: impl FnMut(Option<BvhHit>)) {
+    pub(crate) fn closest_hits_by_packet(&self, rays: &RayLanes, count: usize, mut found: impl FnMut(Option<BvhHit>)) {
         debug_assert!(self.packet_leaves.covers(self.ordered_triangles.len()), "a scene too large for packets");
         let mut packet_hits: [PacketHit; PACKET_LANES] = [None; PACKET_LANES];
-        for packet in queries.chunks(PACKET_LANES) {
-            let packet_hits = &mut packet_hits[..packet.len()];
-            ray_packet::closest_hits(&self.ordered_triangles, &self.packet_leaves, packet, packet_hits);
-            for &packet_hit in packet_hits.iter() {
-                found(packet_hit.map(|(slot, hit)| BvhHit { triangle: self.triangle_ids[slot], hit }));
-            }
+        let packet_hits = &mut packet_hits[..count];
+        ray_packet::closest_hits(&self.ordered_triangles, &self.packet_leaves, rays, packet_hits);
+        for &packet_hit in packet_hits.iter() {
+            found(packet_hit.map(|(slot, hit)| BvhHit { triangle: self.triangle_ids[slot], hit }));
         }
     }
 
@@ -140,13 +140,19 @@ impl Bvh {
     /// returns for each, computed as one packet where the scene takes packets.
     pub(crate) fn occluded_lanes(&self, rays: &RayLanes, used: u32) -> u32 {
         if self.takes_packets() {
-            debug_assert!(self.packet_leaves.covers(self.ordered_triangles.len()), "a scene too large for packets");
-            return ray_packet::occluded(&self.ordered_triangles, &self.packet_leaves, rays, used);
+            return self.occluded_by_packet(rays, used);
         }
         (0..PACKET_LANES).filter(|lane| (used >> lane) & 1 != 0).fold(0, |blocked, lane| {
             let query = rays.query(lane);
             blocked | u32::from(self.occluded(query.origin, query.direction, query.t_max)) << lane
         })
+    }
+
+    /// [`Self::occluded_lanes`] by a packet, on any CPU, in a scene of at most
+    /// [`PACKET_SCENE_TRIANGLES`] triangles.
+    pub(crate) fn occluded_by_packet(&self, rays: &RayLanes, used: u32) -> u32 {
+        debug_assert!(self.packet_leaves.covers(self.ordered_triangles.len()), "a scene too large for packets");
+        ray_packet::occluded(&self.ordered_triangles, &self.packet_leaves, rays, used)
     }
 
     /// The tree's leaves as the packets read them.

@@ -86,6 +86,28 @@ pub(crate) struct RayLanes {
 }
 
 impl RayLanes {
+    /// The rays of `queries` (at most [`PACKET_LANES`]) in their lanes, the lanes after them
+    /// left at zero.
+    #[cfg(test)]
+    #[must_use]
+    pub(crate) fn of(queries: &[RayQuery]) -> Self {
+        let mut rays = Self::default();
+        for (lane, query) in queries.iter().enumerate() {
+            rays.set(lane, query.origin, query.direction, query.t_max);
+        }
+        rays
+    }
+
+    /// Puts the ray from `origin` along `direction` up to `t_max` in lane `lane`.
+    #[inline(always)]
+    pub(crate) fn set(&mut self, lane: usize, origin: glam::Vec3, direction: glam::Vec3, t_max: f32) {
+        for axis in 0..3 {
+            self.origin[axis][lane] = origin[axis];
+            self.direction[axis][lane] = direction[axis];
+        }
+        self.t_max[lane] = t_max;
+    }
+
     /// The query of lane `lane`.
     #[inline(always)]
     pub(crate) fn query(&self, lane: usize) -> RayQuery {
@@ -164,16 +186,16 @@ struct Lanes {
 }
 
 impl Lanes {
-    /// The lanes of `queries` (at most [`PACKET_LANES`]); unused lanes copy the last ray. Each
-    /// lane computes what [`ShearedRay::new`] computes, with its functions, so that
-    /// [`Self::sheared_ray`] is that ray bit for bit; in lanes, its three divisions per ray are
-    /// one pass for the packet.
+    /// The lanes of `queries` (at most [`PACKET_LANES`]); unused lanes copy the last ray.
+    #[cfg(test)]
     #[inline(always)]
     fn new(queries: &[RayQuery]) -> Self {
         Self::of(|lane| queries[lane.min(queries.len() - 1)])
     }
 
-    /// The lanes of the rays `query(lane)`, for every lane.
+    /// The lanes of the rays `query(lane)`, for every lane. Each lane computes what
+    /// [`ShearedRay::new`] computes, with its functions, so that [`Self::sheared_ray`] is that ray
+    /// bit for bit; in lanes, its three divisions per ray are one pass for the packet.
     #[inline(always)]
     fn of(query: impl Fn(usize) -> RayQuery) -> Self {
         let mut origin = [[0.0; PACKET_LANES]; 3];
@@ -489,8 +511,8 @@ fn along_axes(axis_z: u8) -> impl Fn([f32; 3]) -> [f32; 3] {
     }
 }
 
-/// The closest hit in (0, `t_max`) of each of `queries` (at most [`PACKET_LANES`]) among
-/// `triangles`, whose tree has the leaves `leaves`, into `hits[i]`.
+/// The closest hit in (0, `t_max`) of the rays in the first `hits.len()` lanes of `rays` among
+/// `triangles`, whose tree has the leaves `leaves`, into `hits[lane]`.
 #[multiversion(targets(
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2"
@@ -498,20 +520,20 @@ fn along_axes(axis_z: u8) -> impl Fn([f32; 3]) -> [f32; 3] {
 pub(crate) fn closest_hits(
     triangles: &[TriangleVertices],
     leaves: &PacketLeaves,
-    queries: &[RayQuery],
+    rays: &RayLanes,
     hits: &mut [PacketHit],
 ) {
-    let count = queries.len();
-    debug_assert!(count <= PACKET_LANES && hits.len() == count);
-    let lanes = Lanes::new(queries);
-    // Unused lanes copy a ray, and an edge function of exactly zero passes the filter anyway.
+    let count = hits.len();
+    debug_assert!(count <= PACKET_LANES);
+    let lanes = Lanes::of(|lane| rays.query(lane));
+    // The lanes after the first `count` may hold anything; they are neither tested nor answered.
     let used = (1u32 << count) - 1;
     // Each lane's bound: its closest distance so far, or its t_max. The scalar test is asked
     // for distances up to and including it (`limit`), so that a tie is seen.
     let mut bound = [0.0f32; PACKET_LANES];
     let mut limit = [-1.0f32; PACKET_LANES];
-    for (lane, query) in queries.iter().enumerate() {
-        bound[lane] = query.t_max;
+    for lane in 0..count {
+        bound[lane] = rays.t_max[lane];
         limit[lane] = bound[lane].next_up();
     }
     // Each lane's closest hit so far: its slot, and edge functions and determinant whose
@@ -539,7 +561,7 @@ pub(crate) fn closest_hits(
         while undecided != 0 {
             let lane = undecided.trailing_zeros() as usize;
             undecided &= undecided - 1;
-            let Some(hit) = triangle.intersect(&lanes.sheared_ray(lane, &queries[lane]), limit[lane]) else {
+            let Some(hit) = triangle.intersect(&lanes.sheared_ray(lane, &rays.query(lane)), limit[lane]) else {
                 continue;
             };
             // As close as the closest so far: the lower slot, met first here, keeps it.
@@ -691,7 +713,7 @@ mod tests {
                 let packet = &queries[start..(start + size).min(queries.len())];
                 start += packet.len();
                 let mut found = Vec::new();
-                bvh.closest_hits_by_packets(packet, |hit| found.push(hit));
+                bvh.closest_hits_by_packet(&RayLanes::of(packet), packet.len(), |hit| found.push(hit));
                 // The packet's rays in lanes, every other lane left out; lanes left out hold the
                 // rays of other packets with no bound (and one a NaN direction), which must
                 // neither be answered nor change an answer.
@@ -713,7 +735,7 @@ mod tests {
                     set(&mut rays, lane, query, query.t_max);
                     used |= 1 << lane;
                 }
-                let blocked_lanes = bvh.occluded_lanes(&rays, used);
+                let blocked_lanes = bvh.occluded_by_packet(&rays, used);
                 assert_eq!(blocked_lanes & !used, 0, "lanes left out are not answered");
                 let blocked: Vec<bool> = (0..packet.len())
                     .map(|index| (blocked_lanes >> ((2 * index) % PACKET_LANES + (2 * index) / PACKET_LANES)) & 1 != 0)
@@ -829,7 +851,7 @@ mod tests {
                     .fold(f32::INFINITY, f32::min);
                 assert_eq!(expected.map(|found| found.hit.t), Some(least), "ray {query:?}");
                 let mut found = Vec::new();
-                bvh.closest_hits_by_packets(std::slice::from_ref(&query), |hit| found.push(hit));
+                bvh.closest_hits_by_packet(&RayLanes::of(std::slice::from_ref(&query)), 1, |hit| found.push(hit));
                 assert_eq!(found, [expected], "ray {query:?}");
             }
         }

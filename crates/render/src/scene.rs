@@ -13,7 +13,6 @@ use std::path::Path;
 use glam::Vec3;
 
 use crate::bvh::{Bvh, BvhHit};
-use crate::bvh_traversal::RayQuery;
 use crate::camera::{Camera, CameraSpec};
 use crate::environment::Environment;
 use crate::error::{Error, Result};
@@ -277,12 +276,11 @@ impl Scene {
         self.bvh.closest_hit(origin, direction, f32::INFINITY).map(|found| self.surface_hit(found))
     }
 
-    /// The closest surface along each ray of `rays` (origin, unit direction), into `hits`
-    /// (cleared first): what [`Self::intersect`] returns for each, found by packets of rays in a
-    /// small scene.
-    pub(crate) fn intersect_all(&self, rays: &[RayQuery], hits: &mut Vec<Option<SurfaceHit>>) {
-        hits.clear();
-        self.bvh.closest_hits(rays, |found| hits.push(found.map(|found| self.surface_hit(found))));
+    /// The closest surface along each ray of the first `count` lanes of `rays` (origin, unit
+    /// direction), pushed onto `hits` in lane order: what [`Self::intersect`] returns for each,
+    /// found by a packet of rays in a small scene.
+    pub(crate) fn intersect_lanes(&self, rays: &RayLanes, count: usize, hits: &mut Vec<Option<SurfaceHit>>) {
+        self.bvh.closest_hits_lanes(rays, count, |found| hits.push(found.map(|found| self.surface_hit(found))));
     }
 
     /// The surface point of a hit the BVH found.

@@ -27,14 +27,13 @@ use std::ops::Range;
 
 use glam::Vec3;
 
-use crate::bvh_traversal::RayQuery;
 use crate::diffuse_continuation::{DiffuseContinuations, DiffuseVertex};
 use crate::integrator::{emission_weight, Origin, PathSample};
 use crate::light::LightSample;
 use crate::light_samples::LightSamples;
 use crate::material::{BsdfSample, Material};
 use crate::offset::offset_ray_origin;
-use crate::ray_packet::PACKET_LANES;
+use crate::ray_packet::{RayLanes, PACKET_LANES};
 use crate::render::RenderJob;
 use crate::sampler::{CameraSample, PixelSample, VertexSample};
 use crate::scene::{Scene, SurfaceHit};
@@ -174,8 +173,8 @@ struct Batch {
     /// What the shading stage queues: the current bounce's shadow rays, and the diffuse
     /// continuations it draws in lanes.
     queues: ShadingQueues,
-    /// The rays of the closest-hit stage's queries: each active path's ray.
-    queries: Vec<RayQuery>,
+    /// The rays of the closest-hit stage's current packet, in lanes.
+    rays: RayLanes,
 }
 
 thread_local! {
@@ -229,7 +228,7 @@ impl Batch {
             light_sample_of: Vec::with_capacity(capacity),
             light_samples: LightSamples::with_capacity(capacity),
             queues: ShadingQueues::with_capacity(capacity),
-            queries: Vec::with_capacity(capacity),
+            rays: RayLanes::default(),
         }
     }
 
@@ -274,19 +273,15 @@ impl Batch {
 
     /// The closest-hit stage: traces every active path's ray.
     fn find_hits(&mut self, scene: &Scene) {
-        // Written field by field into place: a `RayQuery` built whole and pushed went through the
-        // stack in pieces that the CPU cannot forward to the copy's wider loads, a stall on every
-        // ray (a sampling profile put 41 % of the stage's own time on that one load).
-        let unset = RayQuery { origin: Vec3::ZERO, direction: Vec3::ZERO, t_max: f32::INFINITY };
-        self.queries.clear();
-        self.queries.resize(self.active.len(), unset);
-        for (query, &slot) in self.queries.iter_mut().zip(&self.active) {
-            let path = &mut self.paths[slot as usize];
-            path.sample.rays += 1;
-            query.origin = path.ray_origin;
-            query.direction = path.ray_direction;
+        self.hits.clear();
+        for slots in self.active.chunks(PACKET_LANES) {
+            for (lane, &slot) in slots.iter().enumerate() {
+                let path = &mut self.paths[slot as usize];
+                path.sample.rays += 1;
+                self.rays.set(lane, path.ray_origin, path.ray_direction, f32::INFINITY);
+            }
+            scene.intersect_lanes(&self.rays, slots.len(), &mut self.hits);
         }
-        scene.intersect_all(&self.queries, &mut self.hits);
     }
 
     /// The shading stage: at every active path's hit, counts the emission found, samples a
