@@ -35,6 +35,10 @@ use crate::strategy::LightPick;
 /// Light samples computed together.
 const LIGHT_LANES: usize = 16;
 
+/// The most emitting triangles for which each emitter is written into the lanes that picked
+/// it, rather than each lane's emitter copied into its lane.
+const FEW_EMITTERS: usize = 8;
+
 /// The light samples of one bounce, sixteen to a group of lanes.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct LightSamples {
@@ -192,19 +196,50 @@ fn draw_light_samples(
     samples.pick_probability = pick_probability;
     // The environment, when there is one, is the entry after the emitters; a lane that picked
     // it reads the last emitter, and its result is dropped. The emitters' fields are copied into
-    // lanes first: a loop that reads them through each lane's index is not vectorised.
+    // lanes first: a loop that reads them through each lane's index is not vectorised (so with
+    // many emitters each lane's is copied in a scalar loop).
     let last_emitter = emitters.len() - 1;
     let mut vertices = [[[0.0f32; LIGHT_LANES]; 3]; 3];
     let mut area = [0.0f32; LIGHT_LANES];
-    for lane in 0..LIGHT_LANES {
-        let emitter = &emitters[(picked[lane] as usize).min(last_emitter)];
-        for (&vertex, lanes) in emitter.vertices.iter().zip(&mut vertices) {
-            set_vector(lanes, lane, vertex);
+    if emitters.len() <= FEW_EMITTERS {
+        // Each emitter written into the lanes that picked it, as selects in every lane: with a
+        // few emitters (the Cornell box has two triangles) cheaper than copying each lane's.
+        let select = |lanes: &mut [f32; LIGHT_LANES], chosen: &[bool; LIGHT_LANES], value: f32| {
+            for (lane, chosen) in lanes.iter_mut().zip(chosen) {
+                *lane = if *chosen { value } else { *lane };
+            }
+        };
+        for (index, emitter) in emitters.iter().enumerate() {
+            let chosen: [bool; LIGHT_LANES] =
+                std::array::from_fn(|lane| (picked[lane] as usize).min(last_emitter) == index);
+            let [first, second, third] = &mut vertices;
+            let fields = [
+                (first, emitter.vertices[0]),
+                (second, emitter.vertices[1]),
+                (third, emitter.vertices[2]),
+                (&mut samples.normal, emitter.normal),
+                (&mut samples.radiance, emitter.radiance),
+            ];
+            for (lanes, vector) in fields {
+                for (coordinate, value) in lanes.iter_mut().zip(vector.to_array()) {
+                    select(coordinate, &chosen, value);
+                }
+            }
+            select(&mut area, &chosen, emitter.area);
         }
-        set_vector(&mut samples.normal, lane, emitter.normal);
-        set_vector(&mut samples.radiance, lane, emitter.radiance);
-        area[lane] = emitter.area;
-        samples.environment[lane] = picked[lane] as usize > last_emitter;
+    } else {
+        for lane in 0..LIGHT_LANES {
+            let emitter = &emitters[(picked[lane] as usize).min(last_emitter)];
+            for (&vertex, lanes) in emitter.vertices.iter().zip(&mut vertices) {
+                set_vector(lanes, lane, vertex);
+            }
+            set_vector(&mut samples.normal, lane, emitter.normal);
+            set_vector(&mut samples.radiance, lane, emitter.radiance);
+            area[lane] = emitter.area;
+        }
+    }
+    for (environment, &picked) in samples.environment.iter_mut().zip(&picked) {
+        *environment = picked as usize > last_emitter;
     }
     for lane in 0..LIGHT_LANES {
         let at = |lanes| vector_in(lanes, lane);
@@ -287,9 +322,10 @@ mod tests {
         emitters
     }
 
-    /// Every lane gives `Lights::sample` bit for bit, with and without a sky (and with a sky
-    /// alone, and no light at all), by area and by power: shading points near and far (on the lights' planes and their vertices too), in
-    /// groups of every size the last, partial group can have, in storage reused with stale lanes.
+    /// Every lane gives `Lights::sample` bit for bit, with many emitters and with few, with and
+    /// without a sky (and with a sky alone, and no light at all), by area and by power: shading
+    /// points near and far (on the lights' planes and their vertices too), in groups of every
+    /// size the last, partial group can have, in storage reused with stale lanes.
     #[test]
     fn lanes_draw_the_scalar_light_samples_bit_for_bit() {
         let mut stream = SampleStream::new(0x11647, 5, 0);
@@ -309,16 +345,22 @@ mod tests {
             points.push((reference, stream.next_1d(), Vec2::new(stream.next_1d(), stream.next_1d())));
         }
         let sky = Environment::constant(Rgb::new(0.2, 0.3, 0.4));
-        // Emitters with and without a sky, a sky alone, and no light at all.
+        // Emitters with and without a sky (more than `FEW_EMITTERS`, as many, and two, so that
+        // both ways of copying the emitters into lanes are held to it), a sky alone, and no light.
+        assert!(emitters.len() > FEW_EMITTERS);
+        let triangle_count = emitters.len();
         let cases = [
             (emitters.clone(), None),
             (emitters.clone(), Some(sky.clone())),
+            (emitters[..FEW_EMITTERS].to_vec(), None),
+            (emitters[2..4].to_vec(), Some(sky.clone())),
+            (emitters[..2].to_vec(), None),
             (Vec::new(), Some(sky)),
             (Vec::new(), None),
         ];
         for (emitters, environment) in cases {
             let has_light = !emitters.is_empty() || environment.is_some();
-            let lights = Lights::new(emitters.clone(), emitters.len()).with_environment(environment, 3.0);
+            let lights = Lights::new(emitters.clone(), triangle_count).with_environment(environment, 3.0);
             for pick in [LightPick::Area, LightPick::Power] {
                 let expected: Vec<_> = points
                     .iter()
