@@ -101,8 +101,9 @@ impl Bvh {
         self.with_stack(|stack| bvh_traversal::occluded(&self.nodes, &self.ordered_triangles, stack, &query))
     }
 
-    /// True when queries of many rays at once ([`Self::closest_hits_lanes`], [`Self::occluded_lanes`])
-    /// test packets of rays against every triangle (`ray_packet.rs`) instead of walking the tree:
+    /// True when queries of sixteen rays at once ([`Self::closest_hits_lanes`],
+    /// [`Self::occluded_lanes`]) test a packet of rays against the triangles of the leaves its rays
+    /// meet (`ray_packet.rs`) instead of walking the tree:
     /// a scene of at most [`PACKET_SCENE_TRIANGLES`] triangles on a CPU where packets pay
     /// ([`ray_packet::packets_pay`]). Both give the same answers.
     #[must_use]

@@ -526,7 +526,8 @@ pub(crate) fn closest_hits(
     let count = hits.len();
     debug_assert!(count <= PACKET_LANES);
     let lanes = Lanes::of(|lane| rays.query(lane));
-    // The lanes after the first `count` may hold anything; they are neither tested nor answered.
+    // The lanes after the first `count` may hold anything: they are masked out of every test
+    // and never answered.
     let used = (1u32 << count) - 1;
     // Each lane's bound: its closest distance so far, or its t_max. The scalar test is asked
     // for distances up to and including it (`limit`), so that a tie is seen.
@@ -712,8 +713,16 @@ mod tests {
                 }
                 let packet = &queries[start..(start + size).min(queries.len())];
                 start += packet.len();
+                // The packet's rays in its first lanes, and after them rays of other packets with
+                // no bound (and one a NaN direction), which must not change an answer.
+                let mut rays = RayLanes::of(packet);
+                for lane in packet.len()..PACKET_LANES {
+                    let stray = &queries[(start + lane * 7) % queries.len()];
+                    let direction = if lane == PACKET_LANES - 1 { Vec3::NAN } else { stray.direction };
+                    rays.set(lane, stray.origin, direction, f32::INFINITY);
+                }
                 let mut found = Vec::new();
-                bvh.closest_hits_by_packet(&RayLanes::of(packet), packet.len(), |hit| found.push(hit));
+                bvh.closest_hits_by_packet(&rays, packet.len(), |hit| found.push(hit));
                 // The packet's rays in lanes, every other lane left out; lanes left out hold the
                 // rays of other packets with no bound (and one a NaN direction), which must
                 // neither be answered nor change an answer.

@@ -253,8 +253,7 @@ impl Batch {
             (row_start + x, sample_index)
         };
         let count = (paths.end - paths.start) as usize;
-        let sampler = (settings.sampler, settings.replicas, job.seed);
-        PixelSample::cameras(sampler, count, path, &mut self.camera_samples);
+        PixelSample::cameras(settings.sampler, settings.replicas, job.seed, count, path, &mut self.camera_samples);
         for (index, &(pixel_sample, camera_sample)) in paths.zip(&self.camera_samples) {
             let x = pixel_and_sample(index).0 as u32;
             let ray_direction = camera.direction(x, y, camera_sample.pixel_jitter);

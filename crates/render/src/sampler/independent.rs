@@ -58,7 +58,8 @@ pub(super) const CAMERA_LANES: usize = 16;
 ///
 /// The same operations as [`SampleStream::new`] and [`SampleStream::next_1d`], in lanes, so each
 /// lane is what `PixelSample::new` and `PixelSample::camera` return, bit for bit. Drawn one path
-/// at a time, the key's four 64-bit mixes and the jitter's two were most of the camera stage.
+/// at a time, the key's four 64-bit mixes and the jitter's two took nearly half the camera
+/// stage's time (`docs/performance.md`).
 #[multiversion(targets(
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2"

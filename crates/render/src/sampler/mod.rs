@@ -149,7 +149,9 @@ impl PixelSample {
     /// for `(pixel, sample) = path(i)`, into `drawn` (resized to `count`). The independent
     /// sampler's are drawn sixteen at a time in lanes (`independent::camera_numbers`).
     pub(crate) fn cameras(
-        (sampler, replicas, seed): (Sampler, u32, u64),
+        sampler: Sampler,
+        replicas: u32,
+        seed: u64,
         count: usize,
         path: impl Fn(usize) -> (u64, u64),
         drawn: &mut Vec<(Self, CameraSample)>,
@@ -249,7 +251,7 @@ mod tests {
                 };
                 let stale = CameraSample { pixel_jitter: Vec2::splat(0.5) };
                 let mut drawn = vec![(PixelSample::new(sampler, 2, 0, 0, 0), stale); 3];
-                PixelSample::cameras((sampler, 2, 9), count, path, &mut drawn);
+                PixelSample::cameras(sampler, 2, 9, count, path, &mut drawn);
                 assert_eq!(drawn.len(), count);
                 for (index, (pixel_sample, camera)) in drawn.iter().enumerate() {
                     let (pixel, sample) = path(index);
