@@ -447,7 +447,7 @@ struct TriangleVerdict {
 /// some thirty instructions, or tests the lanes one by one; as two 64-bit words it is one
 /// test, and a multiplication gathers each word's eight low bits into its top byte.
 #[inline(always)]
-fn lane_bits(lanes: &[bool; PACKET_LANES]) -> u32 {
+pub(crate) fn lane_bits(lanes: &[bool; PACKET_LANES]) -> u32 {
     let [low, high] = lane_words(lanes);
     if low | high == 0 {
         return 0;

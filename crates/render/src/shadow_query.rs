@@ -3,12 +3,15 @@
 //!
 //! [`shadow_query`] answers for one light sample; [`ShadowQueries`] answers for many, sixteen
 //! segments at a time in lanes (the wavefront's shadow stage), each written into its lanes as
-//! it is queued and handed on in those lanes to the occlusion packets. The lanes compute the scalar query's own f32 operations in its order (IEEE
-//! arithmetic, square root and division give the same bits in a vector lane as in a scalar
-//! register, and Rust never fuses a multiply and an add), so both give the same queries bit for
-//! bit and the two integrators stay identical. The per-ray work here is long and free of
+//! it is queued and handed on in those lanes to the occlusion packets. The lanes compute the
+//! scalar query's own f32 operations in its order (IEEE arithmetic, square root and division
+//! give the same bits in a vector lane as in a scalar register, and Rust never fuses a multiply
+//! and an add), so both give the same queries bit for bit and the two integrators stay
+//! identical. The per-ray work here is long and free of
 //! branches (two offsets, a square root and three divisions), the kind that pays in lanes:
 //! measured in `docs/performance.md`.
+
+use std::ops::Range;
 
 use glam::Vec3;
 use multiversion::multiversion;
@@ -17,7 +20,7 @@ use crate::bvh_traversal::RayQuery;
 use crate::lane_groups::LaneGroups;
 use crate::light::LightSample;
 use crate::offset::{offset_ray_origin, offset_ray_origin_lane};
-use crate::ray_packet::{RayLanes, PACKET_LANES};
+use crate::ray_packet::{lane_bits, RayLanes, PACKET_LANES};
 use crate::scene::SurfaceHit;
 
 /// The occlusion query of light sample `light` seen from surface point `from`, or `None` when
@@ -98,20 +101,17 @@ impl ShadowQueries {
         }
     }
 
-    /// The queries [`Self::compute`] computed, sixteen to a group in queue order: each group's
-    /// rays in lanes, and the bits of the lanes that hold a query (a queued sample whose
-    /// segment is not empty).
-    pub(crate) fn ray_lanes(&self) -> impl Iterator<Item = (&RayLanes, u32)> {
+    /// The queries [`Self::compute`] computed, sixteen to a group in queue order: the indices
+    /// of each group's samples, its rays in lanes (the sample of index `first + lane` in lane
+    /// `lane`), and the bits of the lanes that hold a query (a queued sample whose segment is not
+    /// empty).
+    pub(crate) fn ray_lanes(&self) -> impl Iterator<Item = (Range<usize>, &RayLanes, u32)> {
         let len = self.groups.len();
-        (0..len.div_ceil(SEGMENT_LANES)).map(move |group| {
-            let (queries, _) = self.groups.output(group * SEGMENT_LANES);
-            let queued = (len - group * SEGMENT_LANES).min(SEGMENT_LANES);
-            let nonempty = queries
-                .nonempty
-                .iter()
-                .enumerate()
-                .fold(0, |bits, (lane, &nonempty)| bits | u32::from(nonempty) << lane);
-            (&queries.rays, nonempty & ((1u32 << queued) - 1))
+        (0..len).step_by(SEGMENT_LANES).map(move |first| {
+            let (queries, _) = self.groups.output(first);
+            let indices = first..len.min(first + SEGMENT_LANES);
+            let queued = (1u32 << indices.len()) - 1;
+            (indices, &queries.rays, lane_bits(&queries.nonempty) & queued)
         })
     }
 }
@@ -158,11 +158,7 @@ impl SegmentQueries {
     fn set(&mut self, lane: usize, query: Option<RayQuery>) {
         self.nonempty[lane] = query.is_some();
         let query = query.unwrap_or(RayQuery { origin: Vec3::ZERO, direction: Vec3::ZERO, t_max: 0.0 });
-        for axis in 0..3 {
-            self.rays.origin[axis][lane] = query.origin[axis];
-            self.rays.direction[axis][lane] = query.direction[axis];
-        }
-        self.rays.t_max[lane] = query.t_max;
+        self.rays.set(lane, query.origin, query.direction, query.t_max);
     }
 }
 
@@ -262,14 +258,15 @@ mod tests {
             queries.compute();
             let groups: Vec<_> = queries.ray_lanes().collect();
             assert_eq!(groups.len(), count.div_ceil(SEGMENT_LANES));
-            for (index, (from, light)) in pairs[..count].iter().enumerate() {
-                let (rays, nonempty) = groups[index / SEGMENT_LANES];
-                let lane = index % SEGMENT_LANES;
-                let query = ((nonempty >> lane) & 1 != 0).then(|| rays.query(lane));
-                assert_eq!(bits(query), scalar[index], "sample {index} of {count}: {from:?} to {light:?}");
+            assert_eq!(groups.iter().map(|(indices, _, _)| indices.len()).sum::<usize>(), count);
+            for (indices, rays, nonempty) in &groups {
+                for (lane, index) in indices.clone().enumerate() {
+                    let (from, light) = &pairs[index];
+                    let query = ((nonempty >> lane) & 1 != 0).then(|| rays.query(lane));
+                    assert_eq!(bits(query), scalar[index], "sample {index} of {count}: {from:?} to {light:?}");
+                }
+                assert_eq!(nonempty >> indices.len(), 0, "stale lanes hold no query");
             }
-            let (_, last) = groups[groups.len() - 1];
-            assert_eq!(last >> (count - (groups.len() - 1) * SEGMENT_LANES), 0, "stale lanes hold no query");
         }
     }
 }

@@ -47,9 +47,6 @@ use crate::{max_channel, Rgb};
 /// state stays in the core's L2 cache.
 pub(crate) const BATCH: usize = 256;
 
-/// Shadow rays tested together, as [`ShadowQueries::ray_lanes`] groups them.
-const SHADOW_LANES: usize = PACKET_LANES;
-
 /// The entry of `Batch::light_sample_of` for a vertex that samples no light.
 const NO_LIGHT_SAMPLE: u32 = u32::MAX;
 
@@ -373,10 +370,10 @@ impl Batch {
     fn trace_shadow_rays(&mut self, scene: &Scene) {
         let (shadow_rays, shadow_queries) = (&self.queues.shadow_rays, &mut self.queues.shadow_queries);
         shadow_queries.compute();
-        for (shadow_rays, (rays, nonempty)) in shadow_rays.chunks(SHADOW_LANES).zip(shadow_queries.ray_lanes()) {
+        for (indices, rays, nonempty) in shadow_queries.ray_lanes() {
             // An empty segment is not tested: nothing can block it.
             let occluded = scene.occluded_lanes(rays, nonempty);
-            for (lane, shadow_ray) in shadow_rays.iter().enumerate() {
+            for (lane, shadow_ray) in shadow_rays[indices].iter().enumerate() {
                 if (occluded >> lane) & 1 == 0 {
                     let sample = &mut self.paths[shadow_ray.path as usize].sample;
                     sample.radiance += shadow_ray.contribution;
