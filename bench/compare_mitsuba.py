@@ -7,9 +7,13 @@ machine. Each renderer's error is measured against its own converged reference, 
 mirrored image convention or a different pixel filter cannot bias the comparison; the two
 references are also compared with each other as a check that the scenes match.
 
-Usage: python3 bench/compare_mitsuba.py [--variant llvm_ad_rgb] [--spp 16,64,256] [--reference-spp 4096]
+Usage: python3 bench/compare_mitsuba.py [--variant llvm_ad_rgb] [--spp 16,64,256] [--reference-spp 4096] [--rounds 8]
        python3 bench/compare_mitsuba.py --samplers [--variant llvm_ad_rgb] [--spp 64] [--runs 2] [--threads 2]
        ... [--pathlab-arg=--integrator=reference]...   (extra `pathlab render` arguments, every render)
+
+With --rounds N it then alternates the two renderers N times at the last sample count (M P M P
+... M) and takes each pathlab run against the mean of the Mitsuba runs on either side: one run
+of each, as above, can meet two different phases of a shared machine's speed.
 
 With --samplers it compares the samplers instead, at one sample count: pathlab's independent,
 stratified (default replicas) and sobol (1, 2, 4 and 8 replicas) against Mitsuba's independent, stratified and
@@ -206,6 +210,9 @@ def main():
     parser.add_argument("--pathlab", default=os.path.join(ROOT, "target", "release", "pathlab"))
     parser.add_argument("--samplers", action="store_true", help="compare the samplers at the last --spp")
     parser.add_argument("--runs", type=int, default=2)
+    parser.add_argument("--rounds", type=int, default=1,
+                        help="with more than 1: that many rounds of Mitsuba and pathlab alternated at the last --spp, "
+                             "with the median and range of the ratios")
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--pathlab-arg", action="append", default=[],
                         help="extra `pathlab render` argument for every render, e.g. --pathlab-arg=--integrator=reference")
@@ -254,7 +261,38 @@ def main():
         print(f"\nsamples per second, pathlab / Mitsuba at {spp_list[-1]} spp: {rate_ratio:.3f}")
         print(f"time to Mitsuba's RMSE at {spp_list[-1]} spp ({target:.4e}): Mitsuba {mitsuba_time:.3f} s, "
               f"pathlab {pathlab_time:.3f} s, ratio {pathlab_time / mitsuba_time:.3f}")
+        if args.rounds > 1:
+            bracketed_rounds(mi, scene, args, spp_list[-1], folder, mitsuba_reference, pathlab_reference)
     return 0
+
+
+def bracketed_rounds(mi, scene, args, spp, folder, mitsuba_reference, pathlab_reference):
+    """--rounds: Mitsuba and pathlab alternated at `spp` (M P M P ... M), each pathlab run against
+    the mean time of the Mitsuba runs on either side, so that a drift of the machine's speed that
+    is slow against one round cancels out; prints each round and the median and range of the speed
+    and efficiency ratios. Both renderers use the same seed every run, so each one's error is the
+    same every round and only the times differ."""
+    mitsuba_times, pathlab_times, mitsuba_mse, pathlab_mse = [], [], None, None
+    image, seconds = render_mitsuba(mi, scene, spp, 1)
+    mitsuba_times.append(seconds)
+    mitsuba_mse = rmse(image, mitsuba_reference) ** 2
+    for _ in range(args.rounds):
+        image, seconds = render_pathlab(args.pathlab, spp, 1, folder, mi, args.pathlab_arg)
+        pathlab_times.append(seconds)
+        pathlab_mse = rmse(image, pathlab_reference) ** 2
+        image, seconds = render_mitsuba(mi, scene, spp, 1)
+        mitsuba_times.append(seconds)
+    speed, efficiency = [], []
+    print(f"\n{args.rounds} rounds at {spp} spp, Mitsuba and pathlab alternated (M P M ... P M):")
+    for index, pathlab_seconds in enumerate(pathlab_times):
+        mitsuba_seconds = (mitsuba_times[index] + mitsuba_times[index + 1]) / 2
+        speed.append(mitsuba_seconds / pathlab_seconds)
+        efficiency.append((mitsuba_mse * mitsuba_seconds) / (pathlab_mse * pathlab_seconds))
+        print(f"round {index + 1}: Mitsuba {mitsuba_times[index]:.3f} s and {mitsuba_times[index + 1]:.3f} s, "
+              f"pathlab {pathlab_seconds:.3f} s: samples per second {speed[-1]:.3f}, efficiency {efficiency[-1]:.3f}")
+    for name, ratios in (("samples per second", speed), ("efficiency 1/(MSE s)", efficiency)):
+        print(f"{name}, pathlab / Mitsuba: median {np.median(ratios):.3f}, range {min(ratios):.3f} to "
+              f"{max(ratios):.3f} ({args.rounds} rounds)")
 
 
 if __name__ == "__main__":
