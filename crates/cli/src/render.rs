@@ -132,10 +132,14 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         rays += pass.rays;
         samples += pass.samples;
         progress.set_position(u64::from(film.samples_per_pixel()));
-        progress.set_message(
-            film.estimated_rmse()
-                .map_or_else(|| "error not estimated".to_string(), |rmse| format!("estimated RMSE {rmse:.3e}")),
-        );
+        // The estimate is a sweep of the film while the render threads wait: only for a bar that
+        // is shown.
+        if !progress.is_hidden() {
+            progress.set_message(
+                film.estimated_rmse()
+                    .map_or_else(|| "error not estimated".to_string(), |rmse| format!("estimated RMSE {rmse:.3e}")),
+            );
+        }
     }
     let seconds = start.elapsed().as_secs_f64();
     progress.finish_and_clear();
