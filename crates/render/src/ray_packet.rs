@@ -190,34 +190,27 @@ impl Lanes {
     #[cfg(test)]
     #[inline(always)]
     fn new(queries: &[RayQuery]) -> Self {
-        Self::of(|lane| queries[lane.min(queries.len() - 1)])
+        let padded: Vec<RayQuery> = (0..PACKET_LANES).map(|lane| queries[lane.min(queries.len() - 1)]).collect();
+        Self::of(&RayLanes::of(&padded))
     }
 
-    /// The lanes of the rays `query(lane)`, for every lane. Each lane computes what
-    /// [`ShearedRay::new`] computes, with its functions, so that [`Self::sheared_ray`] is that ray
-    /// bit for bit; in lanes, its three divisions per ray are one pass for the packet.
+    /// The lanes of the rays `rays`, every lane. Each lane computes what [`ShearedRay::new`]
+    /// computes, with its functions, so that [`Self::sheared_ray`] is that ray bit for bit; in
+    /// lanes, its three divisions per ray are one pass for the packet.
     #[inline(always)]
-    fn of(query: impl Fn(usize) -> RayQuery) -> Self {
-        let mut origin = [[0.0; PACKET_LANES]; 3];
-        let mut direction = [[0.0; PACKET_LANES]; 3];
-        for lane in 0..PACKET_LANES {
-            let query = &query(lane);
-            for axis in 0..3 {
-                origin[axis][lane] = query.origin[axis];
-                direction[axis][lane] = query.direction[axis];
-            }
-        }
+    fn of(rays: &RayLanes) -> Self {
+        let (origin, direction) = (&rays.origin, &rays.direction);
         let mut lanes = Self {
             origin: [[0.0; PACKET_LANES]; 3],
             shear: [[0.0; PACKET_LANES]; 3],
             axis_z: [2; PACKET_LANES],
-            slab_origin: origin,
+            slab_origin: *origin,
             inverse: [[0.0; PACKET_LANES]; 3],
             inverse_far: [[0.0; PACKET_LANES]; 3],
             negative: [[false; PACKET_LANES]; 3],
         };
         for lane in 0..PACKET_LANES {
-            let slab = SlabRay::from(&query(lane));
+            let slab = SlabRay::from(&rays.query(lane));
             for axis in 0..3 {
                 lanes.inverse[axis][lane] = slab.inverse[axis];
                 lanes.inverse_far[axis][lane] = slab.inverse_far[axis];
@@ -227,13 +220,13 @@ impl Lanes {
         for lane in 0..PACKET_LANES {
             let components =
                 |vectors: &[[f32; PACKET_LANES]; 3]| [vectors[0][lane], vectors[1][lane], vectors[2][lane]];
-            let axis_z = dominant_axis(components(&direction));
+            let axis_z = dominant_axis(components(direction));
             let along = along_axes(axis_z);
-            let origin = along(components(&origin));
+            let origin = along(components(origin));
             for (coordinates, value) in lanes.origin.iter_mut().zip(origin) {
                 coordinates[lane] = value;
             }
-            for (factors, value) in lanes.shear.iter_mut().zip(shear(along(components(&direction)))) {
+            for (factors, value) in lanes.shear.iter_mut().zip(shear(along(components(direction)))) {
                 factors[lane] = value;
             }
             lanes.axis_z[lane] = axis_z;
@@ -525,7 +518,7 @@ pub(crate) fn closest_hits(
 ) {
     let count = hits.len();
     debug_assert!(count <= PACKET_LANES);
-    let lanes = Lanes::of(|lane| rays.query(lane));
+    let lanes = Lanes::of(rays);
     // The lanes after the first `count` may hold anything: they are masked out of every test
     // and never answered.
     let used = (1u32 << count) - 1;
@@ -604,7 +597,7 @@ pub(crate) fn closest_hits(
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2"
 ))]
 pub(crate) fn occluded(triangles: &[TriangleVertices], leaves: &PacketLeaves, rays: &RayLanes, used: u32) -> u32 {
-    let lanes = Lanes::of(|lane| rays.query(lane));
+    let lanes = Lanes::of(rays);
     // A lane that is answered (or unused) gets a negative bound, which no distance passes.
     let mut limit = [-1.0f32; PACKET_LANES];
     for (lane, limit) in limit.iter_mut().enumerate() {
