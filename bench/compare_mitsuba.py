@@ -272,9 +272,8 @@ def bracketed_rounds(mi, scene, args, spp, folder, mitsuba_reference, pathlab_re
     is slow against one round cancels out; prints each round and the median and range of the speed
     and efficiency ratios. Both renderers use the same seed every run, so each one's error is the
     same every round and only the times differ."""
-    mitsuba_times, pathlab_times, mitsuba_mse, pathlab_mse = [], [], None, None
     image, seconds = render_mitsuba(mi, scene, spp, 1)
-    mitsuba_times.append(seconds)
+    mitsuba_times, pathlab_times = [seconds], []
     mitsuba_mse = rmse(image, mitsuba_reference) ** 2
     for _ in range(args.rounds):
         image, seconds = render_pathlab(args.pathlab, spp, 1, folder, mi, args.pathlab_arg)
