@@ -130,7 +130,7 @@ fn every_combination_gives_the_reference_samples_bit_for_bit_on_the_bundled_scen
 
 #[test]
 fn samplers_normals_ggx_sampling_and_unlimited_depth_give_the_reference_samples() {
-    for scene in ["cornell-box-ggx", "smooth-vase", "sun-sky"] {
+    for scene in ["cornell-box", "cornell-box-ggx", "smooth-vase", "sun-sky"] {
         let loaded = load(&format!("assets/scenes/{scene}.toml"));
         for sampler in Sampler::ALL {
             for normals in ShadingNormals::ALL {

@@ -96,13 +96,13 @@ impl DiffuseContinuations {
 
 /// The inputs of sixteen continuations, coordinate by coordinate (structure of arrays).
 #[derive(Clone, Copy, Debug, Default)]
-struct VertexLanes {
+pub(crate) struct VertexLanes {
     /// The normals sampled about.
-    normal: [[f32; CONTINUATION_LANES]; 3],
+    pub(crate) normal: [[f32; CONTINUATION_LANES]; 3],
     /// The two numbers of each draw.
-    u: [[f32; CONTINUATION_LANES]; 2],
+    pub(crate) u: [[f32; CONTINUATION_LANES]; 2],
     /// The hit points, their rounding-error bounds and the triangles' normals.
-    surface: [[[f32; CONTINUATION_LANES]; 3]; 3],
+    pub(crate) surface: [[[f32; CONTINUATION_LANES]; 3]; 3],
 }
 
 impl VertexLanes {
@@ -125,13 +125,13 @@ impl VertexLanes {
 
 /// The continuations of sixteen vertices, coordinate by coordinate.
 #[derive(Clone, Copy, Debug, Default)]
-struct ContinuationLanes {
+pub(crate) struct ContinuationLanes {
     /// The sampled directions.
-    wi: [[f32; CONTINUATION_LANES]; 3],
+    pub(crate) wi: [[f32; CONTINUATION_LANES]; 3],
     /// Their densities.
-    pdf: [f32; CONTINUATION_LANES],
+    pub(crate) pdf: [f32; CONTINUATION_LANES],
     /// The offset origins.
-    origin: [[f32; CONTINUATION_LANES]; 3],
+    pub(crate) origin: [[f32; CONTINUATION_LANES]; 3],
 }
 
 impl ContinuationLanes {
@@ -151,7 +151,7 @@ impl ContinuationLanes {
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2"
 ))]
-fn draw_continuations(vertices: &VertexLanes, drawn: &mut ContinuationLanes) {
+pub(crate) fn draw_continuations(vertices: &VertexLanes, drawn: &mut ContinuationLanes) {
     let [point, point_error, surface_normal] = &vertices.surface;
     for lane in 0..CONTINUATION_LANES {
         let at = |lanes: &[[f32; CONTINUATION_LANES]; 3]| [lanes[0][lane], lanes[1][lane], lanes[2][lane]];

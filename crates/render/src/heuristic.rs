@@ -66,21 +66,55 @@ impl MisWeighting {
     /// number) gets 0, and a sample only this strategy can produce gets 1.
     #[must_use]
     pub fn weight(&self, pdf_this: f32, pdf_other: f32) -> f32 {
-        // `!(x > 0)` also catches NaN.
-        if !(pdf_this > 0.0) {
-            return 0.0;
-        }
-        if !(pdf_other > 0.0) {
-            return 1.0;
-        }
-        let ratio = pdf_other / pdf_this;
-        match self.heuristic {
+        ratio_weight(pdf_this, pdf_other, |ratio| match self.heuristic {
             Heuristic::Constant => 0.5,
             Heuristic::Balance => 1.0 / (1.0 + ratio),
             Heuristic::Power => power_heuristic(ratio, self.beta),
             Heuristic::Maximum => maximum_heuristic(ratio),
             Heuristic::Cutoff => cutoff_heuristic(ratio, self.cutoff_alpha),
+        })
+    }
+
+    /// [`Self::weight`] of each lane's pair of densities: the heuristic is chosen once, outside
+    /// the loop over the lanes, so that LLVM can compile the loop to vector passes with selects
+    /// (the power heuristic of beta = 2, the default, needs no `powf`). Bit for bit the scalar
+    /// weights.
+    #[inline(always)]
+    #[must_use]
+    pub(crate) fn weight_lanes<const LANES: usize>(
+        &self,
+        pdf_this: &[f32; LANES],
+        pdf_other: &[f32; LANES],
+    ) -> [f32; LANES] {
+        let each = |weight_of_ratio: fn(f32, &Self) -> f32| -> [f32; LANES] {
+            let mut weights = [0.0; LANES];
+            for (lane, weight) in weights.iter_mut().enumerate() {
+                *weight = ratio_weight(pdf_this[lane], pdf_other[lane], |ratio| weight_of_ratio(ratio, self));
+            }
+            weights
+        };
+        match self.heuristic {
+            Heuristic::Constant => each(|_, _| 0.5),
+            Heuristic::Balance => each(|ratio, _| 1.0 / (1.0 + ratio)),
+            Heuristic::Power if self.beta == 2.0 => each(|ratio, _| power_heuristic(ratio, 2.0)),
+            Heuristic::Power => each(|ratio, weighting| power_heuristic(ratio, weighting.beta)),
+            Heuristic::Maximum => each(|ratio, _| maximum_heuristic(ratio)),
+            Heuristic::Cutoff => each(|ratio, weighting| cutoff_heuristic(ratio, weighting.cutoff_alpha)),
         }
+    }
+}
+
+/// [`MisWeighting::weight`]'s rule around the heuristic `weight_of_ratio`: 0 where this strategy
+/// cannot draw the sample, 1 where only it can, the heuristic of pdf_other / pdf_this otherwise.
+#[inline(always)]
+fn ratio_weight(pdf_this: f32, pdf_other: f32, weight_of_ratio: impl FnOnce(f32) -> f32) -> f32 {
+    // `!(x > 0)` also catches NaN.
+    if !(pdf_this > 0.0) {
+        0.0
+    } else if !(pdf_other > 0.0) {
+        1.0
+    } else {
+        weight_of_ratio(pdf_other / pdf_this)
     }
 }
 
@@ -165,5 +199,32 @@ mod tests {
         assert_eq!(power.weight(0.0, 1.0), 0.0);
         assert_eq!(power.weight(f32::NAN, 1.0), 0.0);
         assert_eq!(power.weight(1.0, f32::NAN), 1.0);
+    }
+
+    /// The lanes' weights are the scalar ones bit for bit, for every heuristic and exponent, on
+    /// densities from zero and NaN to infinity.
+    #[test]
+    fn lanes_weigh_as_the_scalar_weight() {
+        let pdfs = [0.0, -1.0, f32::NAN, 1e-30, 1e-8, 0.01, 0.3, 1.0, 7.0, 1e6, 1e30, f32::MAX, f32::INFINITY];
+        let pairs: Vec<(f32, f32)> = pdfs.iter().flat_map(|&a| pdfs.iter().map(move |&b| (a, b))).collect();
+        for heuristic in Heuristic::ALL {
+            for beta in [1.0, 2.0, 3.5] {
+                let weighting = MisWeighting { heuristic, beta, cutoff_alpha: 0.1 };
+                for chunk in pairs.chunks(16) {
+                    let this: [f32; 16] = std::array::from_fn(|lane| chunk.get(lane).map_or(1.0, |pair| pair.0));
+                    let other: [f32; 16] = std::array::from_fn(|lane| chunk.get(lane).map_or(1.0, |pair| pair.1));
+                    let lanes = weighting.weight_lanes(&this, &other);
+                    for lane in 0..16 {
+                        assert_eq!(
+                            lanes[lane].to_bits(),
+                            weighting.weight(this[lane], other[lane]).to_bits(),
+                            "{heuristic:?}, beta {beta}: {} against {}",
+                            this[lane],
+                            other[lane]
+                        );
+                    }
+                }
+            }
+        }
     }
 }

@@ -1,7 +1,8 @@
-//! Which implementation of the path tracer renders: the readable reference, or the wavefront
-//! that traces a batch of paths stage by stage. Both give the same samples, bit for bit
-//! (`tests/wavefront.rs`); the wavefront is the default because it is the faster
-//! (docs/performance.md, "Fast path, steps 3 and 4").
+//! Which implementation of the path tracer renders: the readable reference, or the fast one: the
+//! wavefront, which traces a batch of paths stage by stage, or in small flat-shaded Lambertian
+//! scenes lit by triangles, sixteen paths in lanes from camera to end (`lane_paths.rs`). All
+//! give the same samples, bit for bit (`tests/wavefront.rs`); the fast one is the default
+//! because it is the faster (docs/performance.md).
 
 /// Which implementation traces the camera paths.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -10,8 +11,9 @@
 pub enum Integrator {
     /// `trace_path`: one path at a time, written as the lecture's pseudo-code.
     Reference,
-    /// The wavefront: a batch of paths per thread, advanced one stage (closest hit, shading,
-    /// shadow rays) at a time over the whole batch; same samples, less time.
+    /// The wavefront (a batch of paths per thread, advanced one stage at a time over the whole
+    /// batch), or where it serves the scene, paths in lanes from camera to end; same samples,
+    /// less time.
     #[default]
     Fast,
 }

@@ -9,8 +9,8 @@
 //! [`environment`] (a constant sky or an [`environment_map`], chosen by an
 //! [`environment_choice`]), picked from a discrete
 //! [`distribution`]; warps in [`sampling`]; the [`heuristic`]s and [`strategy`]s gathered in
-//! [`settings`]; the path tracer in [`integrator`] (and its batched twin, the wavefront, chosen
-//! by [`integrator_choice`]), spawning rays with [`offset`] and drawing numbers from the
+//! [`settings`]; the path tracer in [`integrator`] (and its fast twins, the wavefront and the
+//! paths in lanes, chosen by [`integrator_choice`]), spawning rays with [`offset`] and drawing numbers from the
 //! counter-based [`sampler`] (independent, stratified or Sobol); passes of [`render`] into the
 //! [`film`] (Welford statistics); [`metrics`] of error against a reference, display transforms in
 //! [`tonemap`] and, with the `image-io` feature, EXR and PNG files in `image_io`; the typed
@@ -36,6 +36,7 @@ pub mod image_io;
 pub mod integrator;
 pub mod integrator_choice;
 mod lane_groups;
+mod lane_paths;
 pub mod light;
 mod light_samples;
 pub mod material;

@@ -115,36 +115,36 @@ impl LightSamples {
 
 /// The inputs of sixteen light samples, coordinate by coordinate (structure of arrays).
 #[derive(Clone, Copy, Debug, Default)]
-struct PointLanes {
+pub(crate) struct PointLanes {
     /// The shading points.
-    reference: [[f32; LIGHT_LANES]; 3],
+    pub(crate) reference: [[f32; LIGHT_LANES]; 3],
     /// The numbers that pick the light.
-    pick_u: [f32; LIGHT_LANES],
+    pub(crate) pick_u: [f32; LIGHT_LANES],
     /// The numbers that place the point on it.
-    point_u: [[f32; LIGHT_LANES]; 2],
+    pub(crate) point_u: [[f32; LIGHT_LANES]; 2],
 }
 
 /// Sixteen light samples, coordinate by coordinate: the fields of [`LightSample`].
 #[derive(Clone, Copy, Debug, Default)]
-struct SampleLanes {
+pub(crate) struct SampleLanes {
     /// The points on the lights.
-    point: [[f32; LIGHT_LANES]; 3],
+    pub(crate) point: [[f32; LIGHT_LANES]; 3],
     /// Their rounding-error bounds.
-    point_error: [[f32; LIGHT_LANES]; 3],
+    pub(crate) point_error: [[f32; LIGHT_LANES]; 3],
     /// The lights' normals there.
-    normal: [[f32; LIGHT_LANES]; 3],
+    pub(crate) normal: [[f32; LIGHT_LANES]; 3],
     /// The radiance arriving from each.
-    radiance: [[f32; LIGHT_LANES]; 3],
+    pub(crate) radiance: [[f32; LIGHT_LANES]; 3],
     /// The unit directions toward them.
-    wi: [[f32; LIGHT_LANES]; 3],
+    pub(crate) wi: [[f32; LIGHT_LANES]; 3],
     /// The distances to them.
-    distance: [f32; LIGHT_LANES],
+    pub(crate) distance: [f32; LIGHT_LANES],
     /// The densities in solid angle; 0 where there is no sample.
-    pdf: [f32; LIGHT_LANES],
+    pub(crate) pdf: [f32; LIGHT_LANES],
     /// Lanes that picked the environment, sampled after the pass.
-    environment: [bool; LIGHT_LANES],
+    pub(crate) environment: [bool; LIGHT_LANES],
     /// The pick's probability in each lane.
-    pick_probability: [f32; LIGHT_LANES],
+    pub(crate) pick_probability: [f32; LIGHT_LANES],
 }
 
 impl SampleLanes {
@@ -186,7 +186,7 @@ impl SampleLanes {
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2"
 ))]
-fn draw_light_samples(
+pub(crate) fn draw_light_samples(
     distribution: &Distribution1d,
     emitters: &[Emitter],
     points: &PointLanes,

@@ -13,6 +13,7 @@ use crate::camera::Camera;
 use crate::film::{Film, PixelStats, ReplicaSum};
 use crate::integrator::{trace_path, PathSample};
 use crate::integrator_choice::Integrator;
+use crate::lane_paths;
 use crate::sampler::PixelSample;
 use crate::scene::Scene;
 use crate::settings::RenderSettings;
@@ -42,7 +43,7 @@ pub struct PassStats {
 
 impl RenderJob<'_> {
     /// Sample `sample_index` of pixel (`x`, `y`), traced by `trace_path` whatever the integrator
-    /// setting (the wavefront traces whole rows: [`trace_row`](Self::trace_row)).
+    /// setting (the fast integrator traces whole rows: [`trace_row`](Self::trace_row)).
     #[must_use]
     pub fn sample_pixel(&self, x: u32, y: u32, sample_index: u32) -> PathSample {
         let pixel_index = u64::from(y) * u64::from(self.camera.width()) + u64::from(x);
@@ -55,7 +56,8 @@ impl RenderJob<'_> {
 
     /// Samples `first_sample..first_sample + samples` of every pixel of row `y`, traced by the
     /// settings' integrator and handed to `accumulate(x, sample_index, path)` in pixel then
-    /// sample order (the order in which the film adds them).
+    /// sample order (the order in which the film adds them). The fast integrator traces the row
+    /// with paths in lanes where they serve the scene (`lane_paths.rs`), else as a wavefront.
     pub fn trace_row(
         &self,
         y: u32,
@@ -71,7 +73,13 @@ impl RenderJob<'_> {
                     }
                 }
             }
-            Integrator::Fast => wavefront::trace_row(self, y, first_sample, samples, accumulate),
+            Integrator::Fast => {
+                if lane_paths::serves(self.scene, &self.settings.fit_to(self.scene.summary()).settings) {
+                    lane_paths::trace_row(self, y, first_sample, samples, accumulate);
+                } else {
+                    wavefront::trace_row(self, y, first_sample, samples, accumulate);
+                }
+            }
         }
     }
 

@@ -283,6 +283,13 @@ impl Scene {
         self.bvh.closest_hits_lanes(rays, count, |found| hits.push(found.map(|found| self.surface_hit(found))));
     }
 
+    /// The triangle and barycentrics of the closest hit of each ray of the first `count` lanes of
+    /// `rays`, handed to `found` in lane order: [`Self::intersect_lanes`] before the surface point
+    /// is computed.
+    pub(crate) fn closest_hits_lanes(&self, rays: &RayLanes, count: usize, found: impl FnMut(Option<BvhHit>)) {
+        self.bvh.closest_hits_lanes(rays, count, found);
+    }
+
     /// The surface point of a hit the BVH found.
     fn surface_hit(&self, found: BvhHit) -> SurfaceHit {
         let triangle = &self.triangles[found.triangle as usize];

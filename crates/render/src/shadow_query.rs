@@ -118,11 +118,11 @@ impl ShadowQueries {
 
 /// The inputs of sixteen segments, coordinate by coordinate (structure of arrays).
 #[derive(Clone, Copy, Debug, Default)]
-struct SegmentLanes {
+pub(crate) struct SegmentLanes {
     /// The shading points, their rounding-error bounds and their geometric normals.
-    from: [[[f32; SEGMENT_LANES]; 3]; 3],
+    pub(crate) from: [[[f32; SEGMENT_LANES]; 3]; 3],
     /// The points on the lights, their rounding-error bounds and the lights' normals.
-    to: [[[f32; SEGMENT_LANES]; 3]; 3],
+    pub(crate) to: [[[f32; SEGMENT_LANES]; 3]; 3],
 }
 
 impl SegmentLanes {
@@ -145,12 +145,12 @@ impl SegmentLanes {
 
 /// The queries of sixteen segments, coordinate by coordinate: rays in the packets' layout.
 #[derive(Clone, Copy, Debug, Default)]
-struct SegmentQueries {
+pub(crate) struct SegmentQueries {
     /// The shadow rays: each segment's offset start, its unit direction toward its offset end,
     /// and how far it is tested.
-    rays: RayLanes,
+    pub(crate) rays: RayLanes,
     /// False where the offset segment is empty.
-    nonempty: [bool; SEGMENT_LANES],
+    pub(crate) nonempty: [bool; SEGMENT_LANES],
 }
 
 impl SegmentQueries {
@@ -169,7 +169,7 @@ impl SegmentQueries {
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
     "x86_64+avx+avx2+fma+bmi1+bmi2+lzcnt+popcnt+f16c+movbe+sse3+ssse3+sse4.1+sse4.2"
 ))]
-fn segment_queries(segments: &SegmentLanes, queries: &mut SegmentQueries) {
+pub(crate) fn segment_queries(segments: &SegmentLanes, queries: &mut SegmentQueries) {
     let [from, from_error, from_normal] = &segments.from;
     let [to, to_error, to_normal] = &segments.to;
     for lane in 0..SEGMENT_LANES {

@@ -20,7 +20,9 @@
 //! (`diffuse_continuation.rs`); the shadow stage computes its segments sixteen at a time in
 //! lanes (`shadow_query.rs`) and hands them to the occlusion test in those lanes; in a small
 //! scene, on a CPU with AVX-512, both test packets of sixteen rays at once (`ray_packet.rs`).
-//! The batch's storage is allocated once per thread and reused.
+//! The batch's storage is allocated once per thread and reused. In small flat-shaded Lambertian
+//! scenes lit by triangles, the fast integrator keeps its paths in lanes instead
+//! (`lane_paths.rs`).
 
 use std::cell::RefCell;
 use std::ops::Range;

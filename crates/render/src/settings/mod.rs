@@ -106,9 +106,9 @@ pub struct RenderSettings {
     /// error of stratified and low-discrepancy samples (the independent sampler needs none).
     #[serde(default = "default_replicas")]
     pub replicas: u32,
-    /// Which implementation of the path tracer renders: the reference `trace_path` or the
-    /// wavefront. Both give the same estimate (the same expected value; the wavefront is tested
-    /// against the reference), so the choice changes the speed, not what the image converges to.
+    /// Which implementation of the path tracer renders: the reference `trace_path` or the fast
+    /// one. Both give the same samples (the fast one is tested against the reference, bit for
+    /// bit), so the choice changes the speed, not the image.
     #[serde(default)]
     pub integrator: Integrator,
 }
