@@ -105,8 +105,16 @@ struct Row {
 struct Progress {
     /// The next path to start.
     next: u64,
+    /// Its pixel's column and its sample's index in the pass (`next` counted in both).
+    next_pixel: u32,
+    /// See `next_pixel`.
+    next_sample: u32,
     /// Paths handed to the film (all finished, in order).
     handed_on: u64,
+    /// The pixel's column and sample of the next path to hand on.
+    handed_on_pixel: u32,
+    /// See `handed_on_pixel`.
+    handed_on_sample: u32,
     /// The first path whose camera numbers `Storage::cameras` holds.
     cameras_from: u64,
 }
@@ -341,10 +349,10 @@ impl Storage {
     ) {
         let camera = &job.camera;
         let samples = u64::from(row.samples);
-        for lane in 0..LANES {
-            if self.sets[set].paths.live[lane] {
-                continue;
-            }
+        let mut free = !lane_bits(&self.sets[set].paths.live) & (u32::MAX >> (32 - LANES));
+        while free != 0 {
+            let lane = free.trailing_zeros() as usize;
+            free &= free - 1;
             if progress.next == row.paths || progress.next == progress.handed_on + RING as u64 {
                 return;
             }
@@ -362,7 +370,7 @@ impl Storage {
             }
             let (pixel_sample, camera_sample) = self.cameras[(progress.next - progress.cameras_from) as usize];
             let set = &mut self.sets[set];
-            set.starts.x[lane] = (progress.next / samples) as u32;
+            set.starts.x[lane] = progress.next_pixel;
             set.starts.jitter[0][lane] = camera_sample.pixel_jitter.x;
             set.starts.jitter[1][lane] = camera_sample.pixel_jitter.y;
             set.starts.starting[lane] = true;
@@ -374,6 +382,10 @@ impl Storage {
             paths.depth[lane] = 1;
             paths.came_weighted[lane] = false;
             progress.next += 1;
+            progress.next_sample += 1;
+            if progress.next_sample == row.samples {
+                (progress.next_pixel, progress.next_sample) = (progress.next_pixel + 1, 0);
+            }
         }
     }
 
@@ -402,11 +414,13 @@ impl Storage {
             // A free lane's ray finds nothing, cheaply, until the lane takes a path.
             set.rays.t_max[lane] = 0.0;
         }
-        let samples = u64::from(row.samples);
         while let Some(sample) = self.finished[(progress.handed_on % RING as u64) as usize].take() {
-            let index = progress.handed_on;
-            accumulate((index / samples) as u32, row.first_sample + (index % samples) as u32, &sample);
+            accumulate(progress.handed_on_pixel, row.first_sample + progress.handed_on_sample, &sample);
             progress.handed_on += 1;
+            progress.handed_on_sample += 1;
+            if progress.handed_on_sample == row.samples {
+                (progress.handed_on_pixel, progress.handed_on_sample) = (progress.handed_on_pixel + 1, 0);
+            }
         }
     }
 }
