@@ -2,7 +2,10 @@
 //! (structure of arrays), each group is computed in one pass, and results are read back by the
 //! item's index. The wavefront's lane stages (`diffuse_continuation.rs`, `shadow_query.rs`)
 //! queue this way, so that an item is copied into its lanes once, where it is made, rather than
-//! kept as a record and copied into the lanes later.
+//! kept as a record and copied into the lanes later. [`vector_in`] and [`set_vector`] read and
+//! write one lane of three coordinates' lanes, for every lane stage.
+
+use glam::Vec3;
 
 /// Items queued in groups of `LANES`: each group's inputs of type `Input`, its results of type
 /// `Output`. The storage is kept after [`Self::clear`], so queueing allocates nothing once it has
@@ -72,5 +75,19 @@ impl<Input: Clone + Default, Output: Clone + Default, const LANES: usize> LaneGr
     #[inline]
     pub(crate) fn output_mut(&mut self, index: usize) -> (&mut Output, usize) {
         (&mut self.outputs[index / LANES], index % LANES)
+    }
+}
+
+/// Lane `lane` of three coordinates' lanes, as a vector.
+#[inline(always)]
+pub(crate) fn vector_in<const LANES: usize>(lanes: &[[f32; LANES]; 3], lane: usize) -> Vec3 {
+    Vec3::new(lanes[0][lane], lanes[1][lane], lanes[2][lane])
+}
+
+/// Writes `vector` into lane `lane` of three coordinates' lanes.
+#[inline(always)]
+pub(crate) fn set_vector<const LANES: usize>(lanes: &mut [[f32; LANES]; 3], lane: usize, vector: Vec3) {
+    for (coordinate, value) in lanes.iter_mut().zip(vector.to_array()) {
+        coordinate[lane] = value;
     }
 }

@@ -29,6 +29,7 @@ use crate::camera::Camera;
 use crate::diffuse_continuation::{draw_continuations, ContinuationLanes, VertexLanes};
 use crate::heuristic::MisWeighting;
 use crate::integrator::PathSample;
+use crate::lane_groups::{set_vector, vector_in};
 use crate::light_samples::{draw_light_samples, PointLanes, SampleLanes};
 use crate::material::{Lambertian, Material, MaterialKind};
 use crate::offset::interpolate_with_error;
@@ -790,20 +791,6 @@ fn go_on(
             }
         }
         paths.ends[lane] |= vertices.shaded[lane] & !goes_on;
-    }
-}
-
-/// Lane `lane` of three coordinates' lanes, as a vector.
-#[inline(always)]
-fn vector_in(lanes: &[[f32; LANES]; 3], lane: usize) -> Vec3 {
-    Vec3::new(lanes[0][lane], lanes[1][lane], lanes[2][lane])
-}
-
-/// Writes `vector` into lane `lane` of three coordinates' lanes.
-#[inline(always)]
-fn set_vector(lanes: &mut [[f32; LANES]; 3], lane: usize, vector: Vec3) {
-    for (coordinate, value) in lanes.iter_mut().zip(vector.to_array()) {
-        coordinate[lane] = value;
     }
 }
 

@@ -26,7 +26,7 @@ use glam::{Vec2, Vec3};
 use multiversion::multiversion;
 
 use crate::distribution::Distribution1d;
-use crate::lane_groups::LaneGroups;
+use crate::lane_groups::{set_vector, vector_in, LaneGroups};
 use crate::light::{Emitter, LightSample, Lights};
 use crate::offset::interpolate_with_error;
 use crate::sampling::{sample_uniform_triangle, solid_angle_from_area_pdf};
@@ -259,20 +259,6 @@ pub(crate) fn draw_light_samples(
         set_vector(&mut samples.point, lane, point);
         set_vector(&mut samples.point_error, lane, point_error);
         set_vector(&mut samples.wi, lane, wi);
-    }
-}
-
-/// Lane `lane` of three coordinates' lanes, as a vector.
-#[inline(always)]
-fn vector_in(lanes: &[[f32; LIGHT_LANES]; 3], lane: usize) -> Vec3 {
-    Vec3::new(lanes[0][lane], lanes[1][lane], lanes[2][lane])
-}
-
-/// Writes `vector` into lane `lane` of three coordinates' lanes.
-#[inline(always)]
-fn set_vector(lanes: &mut [[f32; LIGHT_LANES]; 3], lane: usize, vector: Vec3) {
-    for (coordinate, value) in lanes.iter_mut().zip(vector.to_array()) {
-        coordinate[lane] = value;
     }
 }
 
