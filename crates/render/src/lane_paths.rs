@@ -1,14 +1,17 @@
-//! Sixteen camera paths in the lanes of one packet, each from the camera to its end: the fast
-//! integrator's layout for diffuse scenes (the layout of Mitsuba 3's vectorised variants, and of
-//! the streams of Wald et al. 2014, "Embree: a kernel framework for efficient CPU ray tracing").
+//! Camera paths in the lanes of a packet, each from the camera to its end: the fast integrator's
+//! layout for small diffuse scenes (the layout of Mitsuba 3's vectorised variants, and of the
+//! streams of Wald et al. 2014, "Embree: a kernel framework for efficient CPU ray tracing").
 //!
 //! The wavefront (`wavefront.rs`) keeps each path as a record and, at every stage, copies what a
 //! lane kernel needs into lanes and its results back out. Here the paths' state stays in lanes
-//! from stage to stage: the closest-hit packet writes each hit into the lanes the light sample,
-//! its shadow segment and the continuation are computed in, and those kernels' results stay there
-//! for the next bounce. A lane whose path ends takes the row's next camera path at once, so the
-//! packets stay full; finished paths wait in a ring until those started before them are done,
-//! and reach the film in `trace_row`'s order.
+//! from stage to stage: each hit's triangle is gathered into the lanes that the emission, the
+//! light sample, its shadow segment and the continuation are then computed in, each stage one
+//! loop over the lanes, and their results stay there for the next bounce. A lane whose path ends
+//! takes the row's next camera path at once, so the closest-hit packets stay full; four sets of
+//! sixteen paths are in flight, so that their shadow rays can be gathered into full packets too
+//! (a set's own lanes that wait for a shadow ray leave its packet part empty). Finished paths wait in a ring until those started
+//! before them are done, and reach the film in `trace_row`'s order. `docs/performance.md`
+//! ("Paths in lanes from the camera to their end") has each step's gain.
 //!
 //! It computes what [`trace_path`](crate::integrator::trace_path) computes, bit for bit: each
 //! lane runs the same functions on the same numbers in the same order (the lane kernels are
@@ -16,9 +19,9 @@
 //! against the scalar code), and adds the same terms to its radiance in the same order.
 //! `tests/wavefront.rs` holds it to that on every combination of settings it serves.
 //!
-//! It serves ([`serves`]) scenes whose surfaces are all Lambertian and shaded flat, lit by
-//! emitting triangles only, with continuations drawn by BRDF sampling: the Cornell box and
-//! models like it. The wavefront serves everything else.
+//! It serves ([`serves`]) scenes of at most [`PACKET_SCENE_TRIANGLES`] triangles whose surfaces
+//! are all Lambertian and shaded flat, lit by emitting triangles only, with continuations drawn
+//! by BRDF sampling: the Cornell box and scenes like it. The wavefront serves everything else.
 
 use std::cell::RefCell;
 
@@ -47,14 +50,20 @@ use crate::{max_channel, Rgb};
 /// Paths traced together: one packet's rays.
 const LANES: usize = PACKET_LANES;
 
-/// Finished paths that can wait for paths started before them. A lane takes no new path while
-/// the oldest unfinished one is this many paths behind.
+/// Finished paths that can wait for paths started before them (a power of two). A lane takes no
+/// new path while the oldest unfinished one is this many paths behind.
 const RING: usize = 1024;
 
 /// Camera paths whose numbers are drawn together (sixteen at a time in lanes).
 const CAMERA_CHUNK: usize = 256;
 
-/// True when the lanes serve `scene` under `settings` (fitted to the scene): every surface
+/// Sets of sixteen paths in flight per thread: the shadow rays of all of them are gathered into
+/// full packets (with one set, its own made the occlusion packets 15 % of a Cornell box render
+/// instead of 11 %; two and eight sets measured no faster than four).
+const SETS: usize = 4;
+
+/// True when the lanes serve `scene` under `settings` (fitted to the scene): a scene small
+/// enough for the packets (its triangle records are built for each row), every surface
 /// Lambertian and shaded flat, no environment, continuations by BRDF sampling.
 #[must_use]
 pub(crate) fn serves(scene: &Scene, settings: &RenderSettings) -> bool {
@@ -85,7 +94,7 @@ pub(crate) fn trace_row(
 }
 
 thread_local! {
-    /// One set of lanes per thread, so that tracing allocates nothing after a thread's first row.
+    /// Each thread's lanes and buffers, so that tracing allocates nothing after its first row.
     static STORAGE: RefCell<Storage> = RefCell::new(Storage::new());
 }
 
@@ -238,17 +247,19 @@ struct Storage {
     triangles: Vec<TriangleRecord>,
     /// Camera numbers of the row's paths from `Progress::cameras_from` on.
     cameras: Vec<(PixelSample, CameraSample)>,
-    /// Finished paths waiting for their turn, path j at `j % RING`.
+    /// Finished paths waiting for their turn, path j at `j % finished.len()` (a power of two).
     finished: Vec<Option<PathSample>>,
 }
-
-/// Sets of lanes in flight: the shadow rays of all of them are gathered into full packets
-/// (a set's own would fill about two thirds of one).
-const SETS: usize = 4;
 
 impl Storage {
     /// Empty lanes and buffers.
     fn new() -> Self {
+        Self::with_ring(RING)
+    }
+
+    /// Empty lanes and buffers, with a ring of `ring` finished paths (a power of two).
+    fn with_ring(ring: usize) -> Self {
+        debug_assert!(ring.is_power_of_two(), "a ring of {ring} paths");
         let unused = PixelSample::new(Sampler::Independent, 1, 0, 0, 0);
         let set = LaneSet {
             rays: RayLanes::default(),
@@ -276,7 +287,7 @@ impl Storage {
             sets: vec![set; SETS],
             triangles: Vec::with_capacity(PACKET_SCENE_TRIANGLES),
             cameras: Vec::with_capacity(CAMERA_CHUNK),
-            finished: vec![None; RING],
+            finished: vec![None; ring],
         }
     }
 
@@ -354,7 +365,7 @@ impl Storage {
         while free != 0 {
             let lane = free.trailing_zeros() as usize;
             free &= free - 1;
-            if progress.next == row.paths || progress.next == progress.handed_on + RING as u64 {
+            if progress.next == row.paths || progress.next == progress.handed_on + self.finished.len() as u64 {
                 return;
             }
             if progress.next == progress.cameras_from + self.cameras.len() as u64 {
@@ -410,12 +421,14 @@ impl Storage {
                 light_radiance: vector_in(&paths.light_radiance, lane),
                 rays: paths.rays[lane],
             };
-            self.finished[(paths.index[lane] % RING as u64) as usize] = Some(sample);
+            let slot = paths.index[lane] as usize & (self.finished.len() - 1);
+            self.finished[slot] = Some(sample);
             paths.live[lane] = false;
             // A free lane's ray finds nothing, cheaply, until the lane takes a path.
             set.rays.t_max[lane] = 0.0;
         }
-        while let Some(sample) = self.finished[(progress.handed_on % RING as u64) as usize].take() {
+        let last_slot = self.finished.len() - 1;
+        while let Some(sample) = self.finished[progress.handed_on as usize & last_slot].take() {
             accumulate(progress.handed_on_pixel, row.first_sample + progress.handed_on_sample, &sample);
             progress.handed_on += 1;
             progress.handed_on_sample += 1;
@@ -804,6 +817,55 @@ mod tests {
     fn bundled(name: &str) -> Scene {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes").join(name);
         load_scene(&path).unwrap_or_else(|error| panic!("{name}: {error}")).scene
+    }
+
+    /// With a ring smaller than the lanes, lanes wait for the oldest path again and again; every
+    /// sample still reaches the film in order, and is `trace_path`'s bit for bit (unlimited depth
+    /// without roulette, so that some paths outlive many others).
+    #[test]
+    fn a_full_ring_keeps_the_order_and_the_samples() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/cornell-box.toml");
+        let loaded = load_scene(&path).expect("the Cornell box");
+        let camera = loaded.scene.camera(&loaded.camera, 7, 3).expect("camera");
+        let roulette = Roulette { mode: RouletteMode::Off, ..Roulette::default() };
+        let settings = RenderSettings { max_depth: 0, roulette, ..RenderSettings::default() };
+        let job = RenderJob { scene: &loaded.scene, camera, settings, seed: 5 };
+        let fitted = settings.fit_to(loaded.scene.summary()).settings;
+        assert!(serves(&loaded.scene, &fitted));
+        // Four rings: smaller than one set, than the four sets, and as large as them.
+        for ring in [4, 16, 32, 64] {
+            let mut storage = Storage::with_ring(ring);
+            for y in 0..3 {
+                let (first_sample, samples) = (3, 5);
+                let row = Row { y, first_sample, samples, paths: 7 * u64::from(samples) };
+                let mut handed_on = Vec::new();
+                storage.trace_row(&job, &fitted, &row, &mut |x, sample_index, path: &PathSample| {
+                    handed_on.push((x, sample_index, *path));
+                });
+                let expected: Vec<_> = (0..7)
+                    .flat_map(|x| (first_sample..first_sample + samples).map(move |index| (x, index)))
+                    .map(|(x, index)| (x, index, job.sample_pixel(x, y, index)))
+                    .collect();
+                assert_eq!(handed_on.len(), expected.len(), "ring {ring}, row {y}");
+                for (found, wanted) in handed_on.iter().zip(&expected) {
+                    assert_eq!((found.0, found.1), (wanted.0, wanted.1), "ring {ring}, row {y}: the order");
+                    let bits = |path: &PathSample| {
+                        (
+                            path.radiance.to_array().map(f32::to_bits),
+                            path.light_radiance.to_array().map(f32::to_bits),
+                            path.rays,
+                        )
+                    };
+                    assert_eq!(
+                        bits(&found.2),
+                        bits(&wanted.2),
+                        "ring {ring}, row {y}, pixel {} sample {}",
+                        found.0,
+                        found.1
+                    );
+                }
+            }
+        }
     }
 
     /// The lanes serve the Cornell box under the default settings (so `tests/wavefront.rs`, which
