@@ -8,7 +8,8 @@
 //! part of the shading stage after light sampling. Here the wavefront's shading stage queues
 //! those vertices in [`DiffuseContinuations`], which computes them in lanes, written as plain loops
 //! over arrays that LLVM compiles to AVX-512 (or AVX2) passes with selects in place of the
-//! branches.
+//! branches. The paths in lanes (`lane_paths.rs`) run the same kernel, [`draw_continuations`], on
+//! the lanes their paths already sit in.
 //!
 //! Each lane runs the scalar functions themselves ([`sample_cosine_hemisphere`],
 //! [`cosine_hemisphere_pdf`], [`Frame::from_normal`] and [`offset_ray_origin_lane`], which is

@@ -9,7 +9,8 @@
 //! wavefront's shading stage first queues the shading points of its bounce in [`LightSamples`],
 //! which picks and samples them in lanes, written as plain loops over arrays that LLVM compiles
 //! to AVX-512 (or AVX2) passes with selects for the branches; the shading loop then reads each
-//! sample back (`docs/performance.md` has the gain).
+//! sample back (`docs/performance.md` has the gain). The paths in lanes (`lane_paths.rs`) run
+//! the same kernel, [`draw_light_samples`], on the lanes their paths already sit in.
 //!
 //! Each lane runs [`Lights::sample`]'s operations in its order: the pick is
 //! [`Distribution1d::sample`]'s ([`Distribution1d::sample_lanes`]), the point is

@@ -9,7 +9,8 @@
 //! and an add), so both give the same queries bit for bit and the two integrators stay
 //! identical. The per-ray work here is long and free of
 //! branches (two offsets, a square root and three divisions), the kind that pays in lanes:
-//! measured in `docs/performance.md`.
+//! measured in `docs/performance.md`. The paths in lanes (`lane_paths.rs`) run the same kernel,
+//! [`segment_queries`], on the lanes their paths already sit in.
 
 use std::ops::Range;
 
