@@ -633,6 +633,7 @@ fn triangle_records(scene: &Scene, settings: &RenderSettings, records: &mut Vec<
     records.extend(scene.triangles().iter().map(|triangle| {
         let albedo = match scene.surfaces()[triangle.surface as usize].material {
             Material::Lambertian(lambertian) => lambertian.albedo,
+            // Not served (`serves`): a path that met it would end there.
             _ => Rgb::ZERO,
         };
         TriangleRecord { vertices: triangle.vertices, normal: triangle.normal, albedo, ..TriangleRecord::default() }
