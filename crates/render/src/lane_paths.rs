@@ -75,17 +75,18 @@ pub(crate) fn serves(scene: &Scene, settings: &RenderSettings) -> bool {
         && settings.indirect == IndirectStrategy::Brdf
 }
 
-/// Traces samples `first_sample..first_sample + samples` of every pixel of row `y`, handing
-/// each finished path to `accumulate(x, sample_index, path)` in pixel then sample order; the
-/// scene must be one the lanes [`serves`].
+/// Traces samples `first_sample..first_sample + samples` of every pixel of row `y` under the
+/// job's settings fitted to its scene (`settings`, which the caller has fitted to choose the
+/// lanes), handing each finished path to `accumulate(x, sample_index, path)` in pixel then
+/// sample order; the scene must be one the lanes [`serves`].
 pub(crate) fn trace_row(
     job: &RenderJob<'_>,
+    settings: &RenderSettings,
     y: u32,
     first_sample: u32,
     samples: u32,
     mut accumulate: impl FnMut(u32, u32, &PathSample),
 ) {
-    let settings = &job.settings.fit_to(job.scene.summary()).settings;
     debug_assert!(serves(job.scene, settings), "a scene the lanes do not serve");
     STORAGE.with_borrow_mut(|storage| {
         let row = Row { y, first_sample, samples, paths: u64::from(job.camera.width()) * u64::from(samples) };

@@ -74,8 +74,9 @@ impl RenderJob<'_> {
                 }
             }
             Integrator::Fast => {
-                if lane_paths::serves(self.scene, &self.settings.fit_to(self.scene.summary()).settings) {
-                    lane_paths::trace_row(self, y, first_sample, samples, accumulate);
+                let fitted = self.settings.fit_to(self.scene.summary()).settings;
+                if lane_paths::serves(self.scene, &fitted) {
+                    lane_paths::trace_row(self, &fitted, y, first_sample, samples, accumulate);
                 } else {
                     wavefront::trace_row(self, y, first_sample, samples, accumulate);
                 }
